@@ -6,6 +6,7 @@ namespace xvert::ctrl {
 
 const char* FlightControllerParams::Validate() const {
   if (!(dt_s > 0.0f && dt_s < 1.0f)) return "dt_s";
+  if (!std::isfinite(ground_pd_ref_m)) return "ground_pd_ref_m";
   if (kind != ControllerKind::kBnc && kind != ControllerKind::kNdi && kind != ControllerKind::kIndi)
     return "controller";
   if (const char* e = model.Validate()) return e;
@@ -63,7 +64,11 @@ FlightControllerOutput FlightController::Step(const Sensors& z, const Reference&
   out.thrust_demand_n = DesiredThrust(m, params_.velocity, est, ref);
 
   Actuators cmd;
-  if (params_.kind == ControllerKind::kBnc) {
+  out.ground_idle = ref.pd_m >= params_.ground_pd_ref_m;
+  if (out.ground_idle) {
+    cmd = ToSides({0.0f, 0.0f, 0.0f, CollectiveThrottle(m, out.thrust_demand_n)});
+    indi_.Reset(z.gyr_radps, {});
+  } else if (params_.kind == ControllerKind::kBnc) {
     cmd = bnc_.Update(m, est, ref, out.thrust_demand_n);
   } else {
     const Vec3f u_att = params_.kind == ControllerKind::kNdi ? ndi_.Update(m, est, ref)
@@ -73,7 +78,7 @@ FlightControllerOutput FlightController::Step(const Sensors& z, const Reference&
 
   out.actuators = Saturate(cmd, m.elevon_max_rad);
   out.u = FromSides(out.actuators);
-  if (params_.kind == ControllerKind::kIndi) {
+  if (params_.kind == ControllerKind::kIndi && !out.ground_idle) {
     indi_.CommitApplied({out.u.delta_a_rad, out.u.delta_e_rad, out.u.tau_r});
   }
   return out;

@@ -29,6 +29,13 @@ struct FlightControllerParams {
   Bnc::Params bnc;
   Ndi::Params ndi;
   Indi::Params indi;
+  // Ground idle: while the altitude reference is at or below the ground
+  // (P_D,ref >= ground_pd_ref_m: before take-off and after touch-down) the
+  // attitude laws are held at neutral and INDI's increment is reset. On the
+  // ground the tail contacts react the elevons' lift, which reverses the
+  // apparent pitch effectiveness, and an incremental law would wind up
+  // against the ground until it tips the vehicle over.
+  float ground_pd_ref_m = 0.0f;
 
   // nullptr when valid, else the name of the first offending parameter.
   const char* Validate() const;
@@ -39,6 +46,7 @@ struct FlightControllerOutput {
   ControlInputs u;      // the same, as [delta_a, delta_e, tau_r, tau_t]
   Estimate estimate;    // y_est (33)
   float thrust_demand_n = 0.0f;  // F_d of (49)-(50)
+  bool ground_idle = false;      // attitude laws held at neutral (see above)
 };
 
 class FlightController {

@@ -25,8 +25,8 @@ class MadgwickImu {
     bool Validate() const { return beta >= 0.0f && beta < 10.0f; }
   };
 
-  explicit MadgwickImu(const Params& p = {}, Quatf q0 = {0.70710678f, 0.0f, 0.70710678f, 0.0f})
-      : params_(p), q_(q0) {}
+  MadgwickImu() = default;
+  MadgwickImu(const Params& p, Quatf q0) : params_(p), q_(Normalized(q0)) {}
 
   void Reset(Quatf q0) { q_ = Normalized(q0); }
   void SetParams(const Params& p) { params_ = p; }
@@ -39,7 +39,7 @@ class MadgwickImu {
 
  private:
   Params params_;
-  Quatf q_;
+  Quatf q_{0.70710678f, 0.0f, 0.70710678f, 0.0f};
 };
 
 }  // namespace xvert::ctrl

@@ -31,7 +31,8 @@ class VerticalEstimator {
     const char* Validate() const;
   };
 
-  explicit VerticalEstimator(const Params& p = {}) { Configure(p); }
+  VerticalEstimator() { Configure(Params{}); }
+  explicit VerticalEstimator(const Params& p) { Configure(p); }
   void Configure(const Params& p);
   // Starts from rest at the given sonar range.
   void Reset(float sonar_m);

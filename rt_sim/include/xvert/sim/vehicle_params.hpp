@@ -41,6 +41,12 @@ struct VehicleParams {
   double motor_kt_nmpa = 2.8e-3;                        // K_t [N m/A]
   double motor_damping_nmspr = 8.4e-6;                  // B_m [N m s/rad]
   InducedVelocityThrust induced_velocity_thrust = InducedVelocityThrust::kTotal;
+  // Rotor momentum ("ram") drag, not in the paper: the air that each disc
+  // accelerates, mdot = rho pi R^2 V_ind, leaves with the vehicle's in-plane
+  // velocity removed, a force -mdot v_inplane at the rotor. Without it the
+  // printed model has almost no side force and the spanwise-tilt stage of
+  // the benchmark runs away (README, "Model additions").
+  bool rotor_momentum_drag = true;
 
   // Table A3: aerodynamics.
   Eigen::Vector3d ac_right_m{-0.0037, 0.1250, 0.0};  // d_AC,R

@@ -1,0 +1,57 @@
+// The batch closed loop (SIL, as fast as possible, no DDS): plant, sensors,
+// reference and the portable flight controller, stepped at the controller's
+// sample time. Used by the benchmark runner, the tests and (later) tuning.
+//
+// Step k: sample the sensors at x_k (specific force with the input applied
+// over the previous step), compute the command from (z_k, y_ref(t_k)), and
+// hold it over [t_k, t_k+1) while the plant integrates (zero-order hold).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/sim/maneuver.hpp"
+#include "xvert/sim/metrics.hpp"
+#include "xvert/sim/model.hpp"
+#include "xvert/sim/sensors.hpp"
+
+namespace xvert::sim {
+
+struct StepRecord {
+  double t_s = 0.0;
+  StateVector x = StateVector::Zero();
+  ReferenceSample ref;
+  SensorReading z;
+  ctrl::Estimate est;
+  ctrl::Actuators act;
+  ctrl::ControlInputs u;
+  int contacts = 0;
+  double lowest_point_height_m = 0.0;
+};
+
+struct SilSetup {
+  VehicleParams vehicle;
+  SensorParams sensors;
+  ManeuverParams maneuver;
+  ctrl::FlightControllerParams fc;  // its dt_s is the loop period
+  std::uint64_t seed = 1;
+  bool noise = true;
+  double max_substep_s = 0.0025;    // plant RK4 sub-step bound
+  bool record = true;               // keep the per-step log
+};
+
+struct SilResult {
+  std::vector<StepRecord> log;      // empty when !record
+  TrackingMetrics metrics;
+  bool finite = true;               // the state stayed finite throughout
+  bool touched_ground_in_flight = false;  // contact between climb end and landing
+  double min_height_in_flight_m = 0.0;    // lowest contact point over that span
+  int steps = 0;
+};
+
+// Returns an error string in `error` (and an empty result) when the flight
+// controller rejects its parameters.
+SilResult RunSil(const SilSetup& setup, const char** error = nullptr);
+
+}  // namespace xvert::sim

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# xvert_add_test(name source...): one GoogleTest executable, registered with
+# ctest test by test.
+function(xvert_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE xvert_sim GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${XVERT_WARNINGS})
+  target_compile_definitions(${name} PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB XVERT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cpp)
+foreach(src ${XVERT_TEST_SOURCES})
+  get_filename_component(stem ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(part ${dir} NAME)
+  xvert_add_test(${part}_${stem} ${src})
+endforeach()
