@@ -7,6 +7,7 @@ add_library(xvert_sim STATIC
   src/trim.cpp
   src/metrics.cpp
   src/closed_loop.cpp
+  src/experiment.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_io.cpp)
   target_sources(xvert_sim PRIVATE src/config_io.cpp)
@@ -15,10 +16,12 @@ target_include_directories(xvert_sim PUBLIC include)
 target_link_libraries(xvert_sim PUBLIC xvert_ctrl Eigen3::Eigen yaml-cpp)
 target_compile_options(xvert_sim PRIVATE ${XVERT_WARNINGS})
 
-foreach(app scratch)
+find_package(CLI11 REQUIRED)
+foreach(app scratch xvert_batch xvert_trim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/${app}.cpp)
     add_executable(${app} apps/${app}.cpp)
-    target_link_libraries(${app} PRIVATE xvert_sim)
+    target_link_libraries(${app} PRIVATE xvert_sim CLI11::CLI11)
+    target_compile_definitions(${app} PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
   endif()
 endforeach()

@@ -1,0 +1,35 @@
+# Gain preset "hitl": hardware in the loop, paper 4.3 (estimators, altitude
+# law, unchanged from simulation) and 4.4.2 (attitude controllers re-tuned
+# for the communication delay). Read by xvert::sim::LoadGains
+# (rt_sim/include/xvert/sim/config_io.hpp). Strict: every key is required.
+# Gain vectors are the diagonals diag[x, y, z] of the paper's matrices.
+
+name: hitl
+dt_s: 0.005                    # T_s,cont [s], 4.3 (200 Hz)
+
+estimators:
+  beta_cf: 0.05                # beta_CF [-], Madgwick gradient step (34), 4.3
+  alpha_cf: 0.99               # alpha_CF [-], complementary filter weight (35), 4.3
+  # Time constant of the first-order LPF and HPF in (35) [s]. Our choice: the
+  # paper gives no cut-off for these filters.
+  velocity_filter_tau_s: 0.1
+
+velocity:
+  k_pd: 18.0                   # k_PD [1/s^2], altitude gain (49), 4.3
+  k_u: 8.0                     # k_u [1/s], vertical-velocity gain (49), 4.3
+
+bnc:
+  k_ap: [500.0, 500.0, 500.0]  # K_ap^HITL = diag[500, 500, 500] [1/s^2] (51), 4.4.2
+  k_ad: [60.0, 60.0, 60.0]     # K_ad^HITL = diag[60, 60, 60] [1/s] (51), 4.4.2
+
+ndi:
+  k_w: [10.0, 20.0, 10.0]      # K_w^NDI,HITL = diag[10, 20, 10] [1/s] (55), 4.4.2
+  k_q: [5.0, 20.0, 5.0]        # K_q^NDI,HITL = diag[5, 20, 5] [1/s] (55), 4.4.2
+
+indi:
+  k_w: [5.0, 5.0, 5.0]         # K_w^INDI,HITL = diag[5, 5, 5] [1/s] (55), 4.4.2
+  k_q: [5.0, 5.0, 5.0]         # K_q^INDI,HITL = diag[5, 5, 5] [1/s] (55), 4.4.2
+  omega_sd: 100.0              # omega_SD^HITL [rad/s], SD cut-off (58), 4.4.2
+  zeta_sd: 2.0                 # zeta [-], SD damping (58), 3.4.3
+  tau_cf: 0.0                  # tau_CF^HITL [s]: 0 removes the command filter (59), 4.4 and 4.4.2
+  lambda: 0.1                  # lambda^HITL [-], increment scaling (57), 4.4.2
