@@ -40,6 +40,10 @@ propulsion:
   # (momentum theory per disc). Our choice, not a table entry: see
   # vehicle_params.hpp.
   induced_velocity_thrust: total
+  # Rotor momentum (ram) drag -rho pi R^2 V_ind v_inplane at each rotor: not
+  # in the paper, added so that the spanwise-tilt stage of the benchmark does
+  # not run away (README, "Model additions"). false gives the printed model.
+  rotor_momentum_drag: true
 
 aerodynamics:
   ac_right_m: [-0.0037, 0.1250, 0.0]   # d_AC,R, right-wing aerodynamic centre from the CG [m], Table A3

@@ -18,6 +18,12 @@ velocity:
   k_pd: 10.0                   # k_PD^exp [1/s^2], altitude gain (49), (64)
   k_u: 5.0                     # k_u^exp [1/s], vertical-velocity gain (49), (64)
 
+# Diagonal of the control-effectiveness matrix G that NDI and INDI invert
+# (56)-(57): the paper's printed (48), [rad/s^2 per rad of delta_a, per rad of
+# delta_e, per unit of tau_r]. The model's own linearisation differs
+# (xvert_trim; README "Trim and G").
+g_diag: [-25.492, -95.726, -274.151]
+
 bnc:
   k_ap: [200.0, 500.0, 200.0]  # K_ap^exp = diag[200, 500, 200] [1/s^2] (51), 5.4
   k_ad: [20.0, 60.0, 20.0]     # K_ad^exp = diag[20, 60, 20] [1/s] (51), 5.4

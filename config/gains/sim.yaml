@@ -17,6 +17,12 @@ velocity:
   k_pd: 18.0                   # k_PD [1/s^2], altitude gain (49), 4.3
   k_u: 8.0                     # k_u [1/s], vertical-velocity gain (49), 4.3
 
+# Diagonal of the control-effectiveness matrix G that NDI and INDI invert
+# (56)-(57): the paper's printed (48), [rad/s^2 per rad of delta_a, per rad of
+# delta_e, per unit of tau_r]. The model's own linearisation differs
+# (xvert_trim; README "Trim and G").
+g_diag: [-25.492, -95.726, -274.151]
+
 bnc:
   k_ap: [700.0, 700.0, 700.0]  # K_ap^sim = diag[700, 700, 700] [1/s^2] (51), 4.4.1
   k_ad: [60.0, 60.0, 60.0]     # K_ad^sim = diag[60, 60, 60] [1/s] (51), 4.4.1

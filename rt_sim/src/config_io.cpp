@@ -436,6 +436,7 @@ void ReadPropulsion(const Value& s, VehicleParams& p) {
       {"rotor_inertia_kgm2", [&](const Value& v) { p.rotor_inertia_kgm2 = Positive(v); }},
       {"motor_kt_nmpa", [&](const Value& v) { p.motor_kt_nmpa = Positive(v); }},
       {"motor_damping_nmspr", [&](const Value& v) { p.motor_damping_nmspr = NonNegative(v); }},
+      {"rotor_momentum_drag", [&](const Value& v) { p.rotor_momentum_drag = v.Boolean(); }},
       {"induced_velocity_thrust",
        [&](const Value& v) {
          const std::string s2 = v.String();
@@ -633,6 +634,16 @@ GainPreset LoadGains(const std::string& path) {
                {"k_pd", [&](const Value& v) { g.velocity.k_pd = static_cast<float>(NonNegative(v)); }},
                {"k_u", [&](const Value& v) { g.velocity.k_u = static_cast<float>(NonNegative(v)); }},
            });
+         }},
+        {"g_diag",
+         [&](const Value& v) {
+           // The control effectiveness NDI and INDI invert: configured, as
+           // the paper's (48), not derived from the model (DESIGN.md).
+           const Eigen::Vector3d gd = v.Vector3();
+           for (std::size_t i = 0; i < 3; ++i) {
+             v.Item(i).Require(gd[static_cast<Eigen::Index>(i)] < 0.0, "must be < 0 (the paper's signs, (48))");
+           }
+           g.g_diag = gd;
          }},
         {"bnc",
          [&](const Value& s) {

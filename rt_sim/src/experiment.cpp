@@ -25,7 +25,7 @@ ctrl::FlightControllerParams MakeFlightControllerParams(const LoadedExperiment& 
   ctrl::FlightControllerParams p;
   p.kind = kind;
   p.dt_s = e.gains.dt_s;
-  p.model = MakeControlModel(e.vehicle, e.trim, PaperGDiagonal());
+  p.model = MakeControlModel(e.vehicle, e.trim, e.gains.g_diag);
   p.madgwick = e.gains.madgwick;
   p.vertical = e.gains.vertical;
   p.velocity = e.gains.velocity;

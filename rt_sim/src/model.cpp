@@ -41,13 +41,7 @@ Eigen::Vector3d WindX(const FlowAngles& a) { return {a.ca * a.cb, a.sb, a.sa * a
 Eigen::Vector3d WindY(const FlowAngles& a) { return {-a.ca * a.sb, a.cb, -a.sa * a.sb}; }
 Eigen::Vector3d WindZ(const FlowAngles& a) { return {-a.sa, 0.0, a.ca}; }
 
-// The elevon-dependent parts of (A1)-(A3), computed once per input.
-struct DeltaTerms {
-  double dn = 0.0;           // delta / delta_max
-  double s02 = 0.0, c02 = 1.0;  // sin, cos of 0.2 dn              (A3)
-  double sf = 0.0, cf = 1.0;    // sin, cos of (c_f / c_w) delta     (A2)
-  double s08 = 0.0, c08 = 1.0;  // sin, cos of |0.8 dn|              (A3)
-};
+using DeltaTerms = ElevonTerms;
 
 DeltaTerms TermsOf(double delta_rad, const VehicleParams& p) {
   DeltaTerms t;
@@ -100,8 +94,12 @@ Eigen::Matrix3d WindToBody(double alpha_rad, double beta_rad) {
 VehicleModel::VehicleModel(const VehicleParams& p) : p_(p) {
   j_inv_ = p_.inertia_kgm2.inverse();
   const double r = p_.prop_radius_m;
-  k_thrust_ = 4.0 / (kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 4) * p_.ct[0];
-  k_torque_ = 4.0 / (kPi * kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 5) * p_.cp[0];
+  thrust_scale_ = 4.0 / (kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 4);
+  torque_scale_ = 4.0 / (kPi * kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 5);
+  k_thrust_ = thrust_scale_ * p_.ct[0];
+  k_torque_ = torque_scale_ * p_.cp[0];
+  contact_reach_m_ = 0.0;
+  for (const auto& rc : p_.contact_points_m) contact_reach_m_ = std::max(contact_reach_m_, rc.norm());
 }
 
 double VehicleModel::CL(double alpha_rad, double delta_rad) const {
@@ -118,13 +116,12 @@ void VehicleModel::Propeller(double omega_radps, const Eigen::Vector3d& v_air_b,
                              double* torque_nm) const {
   // (9)-(11) with C(J) = c2 J^2 + c1 J + c0 multiplied out by Omega^2, so
   // that nothing divides by Omega: J Omega = pi cos(phi) V_t / R = pi u / R.
-  const double r = p_.prop_radius_m;
-  const double a = kPi * v_air_b.x() / r;
+  const double a = kPi * v_air_b.x() / p_.prop_radius_m;
   const double w = omega_radps;
   const double ct = p_.ct[0] * w * w + p_.ct[1] * a * w + p_.ct[2] * a * a;
   const double cp = p_.cp[0] * w * w + p_.cp[1] * a * w + p_.cp[2] * a * a;
-  *thrust_n = 4.0 / (kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 4) * ct;
-  *torque_nm = 4.0 / (kPi * kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 5) * cp;
+  *thrust_n = thrust_scale_ * ct;
+  *torque_nm = torque_scale_ * cp;
 }
 
 double VehicleModel::InducedVelocity(double thrust_n, double airspeed_mps, double cos_phi) const {
@@ -159,7 +156,7 @@ double VehicleModel::MotorAcceleration(double omega_radps, double tau, double to
          p_.rotor_inertia_kgm2;  // (12)
 }
 
-void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vector3d& w_b, const PlantInput& u,
+void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vector3d& w_b, const PreparedInput& u,
                                 const double v_ind[2], const double r_slip[2], Eigen::Vector3d* f,
                                 Eigen::Vector3d* m) const {
   const double rho = p_.air_density_kgpm3;
@@ -168,18 +165,17 @@ void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vec
   const FlowAngles free = AnglesOf(v_air_b);
   const double qbar = 0.5 * rho * free.speed * free.speed;
   const Eigen::Vector3d xw = WindX(free), zw = WindZ(free);
-  const DeltaTerms none = TermsOf(0.0, p_);
-  const Coeffs z3 = CurvesOf(free.sa, free.ca, none);
+  const Coeffs z3 = CurvesOf(free.sa, free.ca, u.none);
   // Zone 3 span: the printed b_w/3 - b_e is negative for Table A1; the
   // remainder of a half wing is b_w/2 - b_e (README, "Interpretations").
   const double b3 = std::max(0.0, 0.5 * b - p_.elevon_span_m);
 
   f->setZero();
   m->setZero();
-  const double delta[2] = {u.delta_right_rad, u.delta_left_rad};
+  const ElevonTerms* terms[2] = {&u.right, &u.left};
   const Eigen::Vector3d* ac[2] = {&p_.ac_right_m, &p_.ac_left_m};
   for (int s = 0; s < 2; ++s) {
-    const DeltaTerms dt = TermsOf(delta[s], p_);
+    const ElevonTerms& dt = *terms[s];
     // Zone 1: elevon in the slipstream (21)-(23). (15) is printed as
     // v_a + [-2 V_ind, 0, 0]; with v_a the vehicle's velocity relative to the
     // air, the slipstream adds +2 V_ind along body x, which is what gives the
@@ -230,6 +226,11 @@ void VehicleModel::GroundContact(const StateVector& x, const Eigen::Matrix3d& r_
   f->setZero();
   m->setZero();
   *contacts = 0;
+  // Far above the ground no point can touch it: skip the per-point work.
+  if (-pos.z() > contact_reach_m_) {
+    *lowest = -pos.z() - contact_reach_m_;
+    return;
+  }
   *lowest = 1e300;
   const double mk_p = p_.mass_kg * p_.contact_kp_per_s2;
   const double mk_v = p_.mass_kg * p_.contact_kv_per_s;
@@ -247,19 +248,27 @@ void VehicleModel::GroundContact(const StateVector& x, const Eigen::Matrix3d& r_
   }
 }
 
-StateVector VehicleModel::Derivative(const StateVector& x, const PlantInput& u_in, ForceBreakdown* out) const {
+PreparedInput VehicleModel::Prepare(const PlantInput& in) const {
+  PreparedInput pi;
+  pi.u = in;
+  pi.u.tau_right = std::clamp(in.tau_right, 0.0, 1.0);
+  pi.u.tau_left = std::clamp(in.tau_left, 0.0, 1.0);
+  pi.u.delta_right_rad = std::clamp(in.delta_right_rad, -p_.elevon_max_rad, p_.elevon_max_rad);
+  pi.u.delta_left_rad = std::clamp(in.delta_left_rad, -p_.elevon_max_rad, p_.elevon_max_rad);
+  pi.right = TermsOf(pi.u.delta_right_rad, p_);
+  pi.left = TermsOf(pi.u.delta_left_rad, p_);
+  pi.none = TermsOf(0.0, p_);
+  return pi;
+}
+
+StateVector VehicleModel::Derivative(const StateVector& x, const PreparedInput& pu, ForceBreakdown* out) const {
   const Eigen::Vector3d v = x.segment<3>(StateIndex::kV);
   const Eigen::Vector3d w = x.segment<3>(StateIndex::kW);
   const Quat q = x.segment<4>(StateIndex::kQ);
   const Eigen::Matrix3d r_bn = BodyToNed(q);
   const double omega[2] = {x[StateIndex::kOmegaR], x[StateIndex::kOmegaL]};
 
-  PlantInput u = u_in;
-  u.tau_right = std::clamp(u.tau_right, 0.0, 1.0);
-  u.tau_left = std::clamp(u.tau_left, 0.0, 1.0);
-  u.delta_right_rad = std::clamp(u.delta_right_rad, -p_.elevon_max_rad, p_.elevon_max_rad);
-  u.delta_left_rad = std::clamp(u.delta_left_rad, -p_.elevon_max_rad, p_.elevon_max_rad);
-  const double tau[2] = {u.tau_right, u.tau_left};
+  const double tau[2] = {pu.u.tau_right, pu.u.tau_left};
 
   // No wind (paper 2.1.1): v_a = v_g, w_a = w_g.
   const Eigen::Vector3d& v_air = v;
@@ -300,7 +309,7 @@ StateVector VehicleModel::Derivative(const StateVector& x, const PlantInput& u_i
   }
 
   Eigen::Vector3d f_aero, m_aero;
-  Aerodynamics(v_air, w, u, v_ind, r_slip, &f_aero, &m_aero);
+  Aerodynamics(v_air, w, pu, v_ind, r_slip, &f_aero, &m_aero);
 
   Eigen::Vector3d f_contact, m_contact;
   int contacts;

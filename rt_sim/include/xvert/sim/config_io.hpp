@@ -71,6 +71,9 @@ struct GainPreset {
   xvert::ctrl::Bnc::Params bnc;
   xvert::ctrl::Ndi::Params ndi;
   xvert::ctrl::Indi::Params indi;
+  // Diagonal of G inverted by NDI and INDI [rad/s^2 per rad or per unit]:
+  // the paper's (48) in every shipped preset.
+  Eigen::Vector3d g_diag{-25.492, -95.726, -274.151};
 };
 
 // config/xvert.yaml. Both functions read and check the whole file (all six

@@ -34,7 +34,7 @@ struct LoadedExperiment {
 LoadedExperiment LoadExperiment(const ExperimentConfig& c);
 
 // The flight-controller parameters for one controller from a loaded
-// experiment (G diagonal: the configured one, else the paper's (48)).
+// experiment; NDI and INDI invert the preset's configured G diagonal.
 ctrl::FlightControllerParams MakeFlightControllerParams(const LoadedExperiment& e, ctrl::ControllerKind kind);
 
 SilSetup MakeSilSetup(const LoadedExperiment& e, ctrl::ControllerKind kind, std::uint64_t seed);

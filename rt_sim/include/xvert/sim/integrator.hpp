@@ -13,8 +13,9 @@ inline void NormaliseQuaternion(StateVector& x) {
   if (n > 0.0) q /= n;
 }
 
-inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PlantInput& u, double dt_s,
+inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PlantInput& input, double dt_s,
                            int substeps) {
+  const PreparedInput u = model.Prepare(input);
   StateVector x = x0;
   const double h = dt_s / substeps;
   for (int i = 0; i < substeps; ++i) {

@@ -34,6 +34,21 @@ struct PlantInput {
   double tau_left = 0.0;   // [0, 1]
 };
 
+// The elevon-dependent factors of the curves (A1)-(A3) for one deflection:
+// computed once per input rather than in every evaluation of the model.
+struct ElevonTerms {
+  double dn = 0.0;              // delta / delta_max
+  double s02 = 0.0, c02 = 1.0;  // sin, cos of 0.2 dn              (A3)
+  double sf = 0.0, cf = 1.0;    // sin, cos of (c_f / c_w) delta     (A2)
+  double s08 = 0.0, c08 = 1.0;  // sin, cos of |0.8 dn|              (A3)
+};
+
+// An input clamped to the actuator limits, with its elevon terms.
+struct PreparedInput {
+  PlantInput u;
+  ElevonTerms right, left, none;
+};
+
 // Everything Derivative() computes on the way, for sensors, tests and logs.
 struct ForceBreakdown {
   Eigen::Vector3d f_prop_b = Eigen::Vector3d::Zero(), m_prop_b = Eigen::Vector3d::Zero();
@@ -45,7 +60,9 @@ struct ForceBreakdown {
   double v_ind_mps[2] = {0.0, 0.0};
   double r_slip_m[2] = {0.0, 0.0};
   int contacts = 0;                  // points below the ground
-  double lowest_point_height_m = 0;  // min over the contact points of -z_NED
+  // Height of the lowest contact point above the ground; far from the ground
+  // (CG higher than the farthest point's reach) a lower bound of it.
+  double lowest_point_height_m = 0;
   // Specific force (what an ideal accelerometer at the CG reads):
   // (f - f_gravity) / m, body axes.
   Eigen::Vector3d specific_force_b = Eigen::Vector3d::Zero();
@@ -55,7 +72,11 @@ class VehicleModel {
  public:
   explicit VehicleModel(const VehicleParams& p);
 
-  StateVector Derivative(const StateVector& x, const PlantInput& u, ForceBreakdown* out = nullptr) const;
+  PreparedInput Prepare(const PlantInput& u) const;
+  StateVector Derivative(const StateVector& x, const PreparedInput& u, ForceBreakdown* out = nullptr) const;
+  StateVector Derivative(const StateVector& x, const PlantInput& u, ForceBreakdown* out = nullptr) const {
+    return Derivative(x, Prepare(u), out);
+  }
 
   // Propeller (9)-(11) for one rotor: thrust and torque at speed omega with
   // the air velocity v_a^B.
@@ -76,15 +97,18 @@ class VehicleModel {
   double k_torque() const { return k_torque_; }  // 4/pi^3 rho R^5 C_P(0)
 
  private:
-  void Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vector3d& w_b, const PlantInput& u,
+  void Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vector3d& w_b, const PreparedInput& u,
                     const double v_ind[2], const double r_slip[2], Eigen::Vector3d* f, Eigen::Vector3d* m) const;
   void GroundContact(const StateVector& x, const Eigen::Matrix3d& r_bn, Eigen::Vector3d* f, Eigen::Vector3d* m,
                      int* contacts, double* lowest) const;
 
   VehicleParams p_;
   Eigen::Matrix3d j_inv_;
+  double thrust_scale_;  // 4/pi^2 rho R^4
+  double torque_scale_;  // 4/pi^3 rho R^5
   double k_thrust_;
   double k_torque_;
+  double contact_reach_m_;  // largest distance of a contact point from the CG
 };
 
 // Wind-to-body rotation R_W^B for angle of attack alpha and sideslip beta.
