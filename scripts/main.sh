@@ -15,4 +15,8 @@ if [[ ! -x "$BIN" ]]; then
   exit 1
 fi
 mkdir -p "$ROOT/out/batch"
+# Trim and control effectiveness beside the paper's (3.1-3.2), then the
+# benchmark maneuver with the three controllers (Table 1, Figures 9-10).
+"$ROOT/build/rt_sim/xvert_trim"
+echo
 exec "$BIN" --out "$ROOT/out/batch" "$@"

@@ -18,3 +18,11 @@ foreach(src ${XVERT_TEST_SOURCES})
   get_filename_component(part ${dir} NAME)
   xvert_add_test(${part}_${stem} ${src})
 endforeach()
+
+# Benchmarks (Google Benchmark): built with the tests, run by
+# scripts/bench.sh, never timed inside ctest.
+find_package(benchmark REQUIRED)
+add_executable(sim_bench bench/sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE xvert_sim benchmark::benchmark)
+target_compile_options(sim_bench PRIVATE ${XVERT_WARNINGS})
+target_compile_definitions(sim_bench PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

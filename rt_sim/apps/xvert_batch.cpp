@@ -134,14 +134,25 @@ int main(int argc, char** argv) {
     outcomes.push_back({k, sum, flew, min_h, e.maneuver.end_time_s / best});
   }
 
-  std::printf("\nTable 1 (SIL, %s maneuver): ours beside the paper's. Metrics over %.0f s <= t <= %.0f s.\n",
-              e.maneuver.name.c_str(), e.maneuver.metric_start_s, e.maneuver.metric_end_s);
+  // The paper's table for this gain preset: simulation (Table 1), HITL
+  // (Table 2) or experimental flight (Tables 3 and 4).
+  const auto* table = &sim::paper::kTable1;
+  const char* table_name = "Table 1 (simulation)";
+  if (e.gains.name == "hitl") {
+    table = &sim::paper::kTable2;
+    table_name = "Table 2 (HITL)";
+  } else if (e.gains.name == "exp") {
+    table = &sim::paper::kTables34;
+    table_name = "Tables 3 and 4 (experimental flight)";
+  }
+  std::printf("\nSIL, %s maneuver, metrics over %.0f s <= t <= %.0f s: ours beside the paper's %s.\n",
+              e.maneuver.name.c_str(), e.maneuver.metric_start_s, e.maneuver.metric_end_s, table_name);
   std::printf("  %-11s %8s %8s %8s %8s   %8s %8s %8s %8s\n", "Cont.", "RMS_q1", "RMS_q2", "RMS_q3", "RMS_q", "mu_da",
               "mu_de", "mu_tr", "mu_u");
   for (const Outcome& o : outcomes) {
     const std::string name = xvert::ctrl::ToString(o.kind);
     PrintRow((name + " ours").c_str(), o.m.rms_q, o.m.rms_q_mean, o.m.mu, o.m.mu_mean);
-    for (const auto& row : sim::paper::kTable1) {
+    for (const auto& row : *table) {
       if (name == row.controller) PrintRow((name + " paper").c_str(), row.rms_q, row.rms_q_mean, row.mu, row.mu_mean);
     }
   }
@@ -157,11 +168,12 @@ int main(int argc, char** argv) {
   for (const Outcome& o : outcomes)
     if (o.kind == ControllerKind::kIndi) indi = &o;
   if (indi) {
+    const double paper_indi = (*table)[2].mu_mean;
     for (const Outcome& o : outcomes) {
       if (o.kind == ControllerKind::kIndi) continue;
+      const double paper_other = (*table)[o.kind == ControllerKind::kBnc ? 0 : 1].mu_mean;
       std::printf("INDI mean mu / %s mean mu = %.3f (paper %.3f)\n", xvert::ctrl::ToString(o.kind),
-                  indi->m.mu_mean / o.m.mu_mean,
-                  o.kind == ControllerKind::kBnc ? 0.0007 / 0.0184 : 0.0007 / 0.0116);
+                  indi->m.mu_mean / o.m.mu_mean, paper_indi / paper_other);
     }
   }
   for (const auto& p : csvs) std::printf("wrote %s\n", p.c_str());
