@@ -181,6 +181,7 @@ int main(int argc, char** argv) {
   if (!no_plots && !csvs.empty()) {
     std::string cmd = "/usr/bin/python3 '" + root + "/scripts/plot_batch.py' --out '" + out_dir + "'";
     for (const auto& p : csvs) cmd += " '" + p + "'";
+    std::fflush(stdout);
     const int rc = std::system(cmd.c_str());
     if (rc != 0) std::fprintf(stderr, "xvert_batch: plotting failed (exit %d); the CSV files are complete\n", rc);
   }
