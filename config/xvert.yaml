@@ -86,4 +86,4 @@ sensors:
   sonar_max_incidence_deg: 60.0      # no echo when the beam meets the ground more obliquely [deg]
   sonar_timeout_value_m: 4.0         # reading reported when there is no echo [m]
   sonar_obstruction_enabled: false   # tail obstructs the sonar beyond a pitch angle (paper 5.5)
-  sonar_obstruction_pitch_deg: 90.0  # pitch beyond which the tail obstructs it [deg] (paper 5.5)
+  sonar_obstruction_pitch_deg: 95.0  # pitch beyond which the tail obstructs it [deg] (paper 5.5)

@@ -88,7 +88,7 @@ struct SensorParams {
   double sonar_max_incidence_deg = 60.0;
   double sonar_timeout_value_m = 4.0;
   bool sonar_obstruction_enabled = false;
-  double sonar_obstruction_pitch_deg = 90.0;
+  double sonar_obstruction_pitch_deg = 95.0;  // a few degrees past the vertical
 };
 
 }  // namespace xvert::sim
