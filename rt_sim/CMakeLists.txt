@@ -7,6 +7,7 @@ add_library(xvert_sim STATIC
   src/trim.cpp
   src/metrics.cpp
   src/closed_loop.cpp
+  src/simulator.cpp
   src/experiment.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_io.cpp)

@@ -1,0 +1,74 @@
+// The simulated side of one control period, without clocks or threads: the
+// plant, its sensors and the reference generator, stepped by whoever owns
+// the loop (the batch runner, or the real-time node).
+//
+//   Sense()   samples z_k at x_k (specific force with the input held over
+//             the previous period) and y_ref(t_k)
+//   Apply(u)  integrates x_k -> x_k+1 with u held (zero-order hold)
+//
+// Construction allocates; Sense() and Apply() do not (real-time safe).
+#pragma once
+
+#include <cstdint>
+
+#include "xvert/ctrl/types.hpp"
+#include "xvert/sim/maneuver.hpp"
+#include "xvert/sim/model.hpp"
+#include "xvert/sim/sensors.hpp"
+
+namespace xvert::sim {
+
+struct SimulatorSetup {
+  VehicleParams vehicle;
+  SensorParams sensors;
+  ManeuverParams maneuver;
+  double dt_s = 0.005;            // control period
+  std::uint64_t seed = 1;
+  bool noise = true;
+  double max_substep_s = 0.0025;  // plant RK4 sub-step bound
+};
+
+// What one Sense() produced.
+struct SensedStep {
+  std::int64_t k = 0;
+  double t_s = 0.0;
+  SensorReading z;
+  ReferenceSample ref;
+  ForceBreakdown forces;  // at x_k with the held input
+
+  ctrl::Reference ReferenceFloat() const;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const SimulatorSetup& s);
+
+  const SensedStep& Sense();
+  void Apply(const PlantInput& u);
+
+  std::int64_t step() const { return k_; }
+  double time_s() const { return static_cast<double>(k_) * dt_s_; }
+  // Number of steps of the maneuver, t = 0 .. end_time_s inclusive.
+  std::int64_t total_steps() const { return n_; }
+  double dt_s() const { return dt_s_; }
+  const StateVector& state() const { return x_; }
+  const PlantInput& applied() const { return applied_; }
+  const Maneuver& maneuver() const { return maneuver_; }
+  const VehicleModel& model() const { return model_; }
+  // The sonar range at rest, for the flight controller's initial state.
+  double InitialSonarRange() const;
+
+ private:
+  VehicleModel model_;
+  SensorModel sensors_;
+  Maneuver maneuver_;
+  double dt_s_;
+  int substeps_;
+  std::int64_t n_;
+  std::int64_t k_ = 0;
+  StateVector x_;
+  PlantInput applied_{};
+  SensedStep sensed_;
+};
+
+}  // namespace xvert::sim

@@ -1,0 +1,49 @@
+#include "xvert/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "xvert/sim/integrator.hpp"
+#include "xvert/sim/trim.hpp"
+
+namespace xvert::sim {
+
+ctrl::Reference SensedStep::ReferenceFloat() const {
+  ctrl::Reference out;
+  out.u_mps = static_cast<float>(ref.u_mps);
+  out.pd_m = static_cast<float>(ref.pd_m);
+  out.q = {static_cast<float>(ref.q[0]), static_cast<float>(ref.q[1]), static_cast<float>(ref.q[2]),
+           static_cast<float>(ref.q[3])};
+  return out;
+}
+
+Simulator::Simulator(const SimulatorSetup& s)
+    : model_(s.vehicle),
+      sensors_(s.sensors, s.seed, s.noise),
+      maneuver_(s.maneuver),
+      dt_s_(s.dt_s),
+      substeps_(std::max(1, static_cast<int>(std::ceil(s.dt_s / s.max_substep_s - 1e-9)))),
+      n_(static_cast<std::int64_t>(std::floor(s.maneuver.end_time_s / s.dt_s + 1e-9)) + 1),
+      x_(RestingOnGround(s.vehicle)) {}
+
+double Simulator::InitialSonarRange() const {
+  bool echo = false;
+  return sensors_.TrueRange(RestingOnGround(model_.params()), &echo);
+}
+
+const SensedStep& Simulator::Sense() {
+  sensed_.k = k_;
+  sensed_.t_s = time_s();
+  model_.Derivative(x_, applied_, &sensed_.forces);
+  sensed_.z = sensors_.Sample(x_, sensed_.forces.specific_force_b);
+  sensed_.ref = maneuver_.At(sensed_.t_s);
+  return sensed_;
+}
+
+void Simulator::Apply(const PlantInput& u) {
+  applied_ = u;
+  x_ = Rk4Step(model_, x_, u, dt_s_, substeps_);
+  ++k_;
+}
+
+}  // namespace xvert::sim
