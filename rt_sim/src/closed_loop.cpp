@@ -15,7 +15,7 @@ SilResult RunSil(const SilSetup& s, const char** error) {
     res.finite = false;
     return res;
   }
-  Simulator sim({s.vehicle, s.sensors, s.maneuver, s.fc.dt_s, s.seed, s.noise, s.max_substep_s});
+  Simulator sim({s.vehicle, s.sensors, s.maneuver, PeriodFromFloat(s.fc.dt_s), s.seed, s.noise, s.max_substep_s});
   fc.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, static_cast<float>(sim.InitialSonarRange()));
 
   const auto n = static_cast<size_t>(sim.total_steps());

@@ -119,12 +119,14 @@ HoverTrim SolveHoverTrim(const VehicleModel& model) {
       2.0 * dac_y * k_d * x_aero, 0.0, -4.0 * dpy * kt * w0 * w0 / tr.tau_t0;
   tr.g_formula47 = model.inertia_inv() * m47;
 
-  // (53): per side, the elevon moment per radian is c_{x|y} * 2 T_i / (pi R^2)
-  // in the paper's form; with our slipstream it is qbar_slip c_w b_z1 times
-  // d_AC,y k_L (roll) or -(c_w k_m + d_AC,x k_L) (pitch) at hover.
+  // (53): inverting it, each side's elevon moment per radian is
+  // c_{x|y} T_i / (pi R^2) (the roll demand is shared by both elevons, the
+  // factor 2 of R^2 pi / (2 k_T) included); with our slipstream it is
+  // qbar_slip c_w b_z1 times d_AC,y k_L (roll) or -(c_w k_m + d_AC,x k_L)
+  // (pitch) at hover.
   const double qbar1 = 0.5 * p.air_density_kgpm3 * tr.v_slip0_mps * tr.v_slip0_mps;
   const double b1 = 2.0 * tr.r_slip0_m;
-  const double per_thrust = kPi * p.prop_radius_m * p.prop_radius_m / (2.0 * tr.thrust_per_rotor_n);
+  const double per_thrust = kPi * p.prop_radius_m * p.prop_radius_m / tr.thrust_per_rotor_n;
   tr.bnc_cx_m2 = dac_y * k_l * qbar1 * c * b1 * per_thrust;
   tr.bnc_cy_m2 = -(c * k_m + dac_x * k_l) * qbar1 * c * b1 * per_thrust;
   return tr;

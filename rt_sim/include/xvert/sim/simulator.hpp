@@ -9,6 +9,7 @@
 // Construction allocates; Sense() and Apply() do not (real-time safe).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include "xvert/ctrl/types.hpp"
@@ -17,6 +18,11 @@
 #include "xvert/sim/sensors.hpp"
 
 namespace xvert::sim {
+
+// The loop period as a double, from a float sample time: rounded to the
+// nanosecond, so that 0.005f gives 0.005 and step k is stamped k * 0.005
+// exactly enough for the metric windows and the reference's stage edges.
+inline double PeriodFromFloat(float dt_s) { return std::round(static_cast<double>(dt_s) * 1e9) * 1e-9; }
 
 struct SimulatorSetup {
   VehicleParams vehicle;
