@@ -26,3 +26,14 @@ add_executable(sim_bench bench/sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE xvert_sim benchmark::benchmark)
 target_compile_options(sim_bench PRIVATE ${XVERT_WARNINGS})
 target_compile_definitions(sim_bench PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Integration tests with real processes (tests/integration/*.sh); exit code
+# 77 reports a skip (with its reason on stdout). Run one at a time: they
+# pace real-time loops on a 2-core machine.
+if(TARGET xvert_rt_sim AND TARGET xvert_listen)
+  foreach(t frames_reach_reader lockstep_deterministic dds_across_netns)
+    add_test(NAME integration.${t}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
+  endforeach()
+endif()

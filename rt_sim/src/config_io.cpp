@@ -545,6 +545,63 @@ VehicleParams LoadVehicle(const std::string& path) { return ReadVehicleFile(path
 
 SensorParams LoadSensors(const std::string& path) { return ReadVehicleFile(path).second; }
 
+RigParams LoadRig(const std::string& path) {
+  RigParams r;
+  ReadFile(path, [&](const Value& root) {
+    root.Fields({
+        {"name", [&](const Value& v) { r.name = NonEmptyString(v); }},
+        {"dds",
+         [&](const Value& s) {
+           s.Fields({
+               {"domain_id",
+                [&](const Value& v) {
+                  // DDS domain ids map onto UDP ports; 0..232 is the usable range.
+                  r.domain_id = v.Integer();
+                  v.Require(r.domain_id >= 0 && r.domain_id <= 232, "must be in [0, 232]");
+                }},
+               {"partition", [&](const Value& v) { r.partition = NonEmptyString(v); }},
+               {"qos_file",
+                [&](const Value& v) {
+                  const std::filesystem::path q = NonEmptyString(v);
+                  r.qos_file = q.is_absolute() ? q.string() : (std::filesystem::path(path).parent_path() / q).string();
+                  v.Require(std::filesystem::exists(r.qos_file), "file not found: " + r.qos_file);
+                }},
+               {"shared_memory", [&](const Value& v) { r.shared_memory = v.Boolean(); }},
+               {"initial_peers",
+                [&](const Value& v) {
+                  v.Require(v.node().IsSequence(), "expected a list of addresses");
+                  for (std::size_t i = 0; i < v.node().size(); ++i) r.initial_peers.push_back(NonEmptyString(v.Item(i)));
+                }},
+           });
+         }},
+        {"loop",
+         [&](const Value& s) {
+           s.Fields({
+               {"rate_hz", [&](const Value& v) { r.rate_hz = InInterval(v, 0.0, false, 10000.0, true); }},
+               {"priority",
+                [&](const Value& v) {
+                  r.priority = v.Integer();
+                  v.Require(r.priority >= 1 && r.priority <= 99, "must be a SCHED_FIFO priority in [1, 99]");
+                }},
+               {"cpu",
+                [&](const Value& v) {
+                  r.cpu = v.Integer();
+                  v.Require(r.cpu >= -1 && r.cpu < 1024, "must be -1 (not pinned) or a CPU number");
+                }},
+               {"lock_memory", [&](const Value& v) { r.lock_memory = v.Boolean(); }},
+               {"lockstep_timeout_ms", [&](const Value& v) { r.lockstep_timeout_ms = Positive(v); }},
+               {"dds_cpu",
+                [&](const Value& v) {
+                  r.dds_cpu = v.Integer();
+                  v.Require(r.dds_cpu >= -1 && r.dds_cpu < 1024, "must be -1 (not pinned) or a CPU number");
+                }},
+           });
+         }},
+    });
+  });
+  return r;
+}
+
 ManeuverParams LoadManeuver(const std::string& path) {
   ManeuverParams m;
   ReadFile(path, [&](const Value& root) {

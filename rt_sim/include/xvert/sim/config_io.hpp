@@ -87,6 +87,25 @@ ManeuverParams LoadManeuver(const std::string& path);
 // config/gains/*.yaml.
 GainPreset LoadGains(const std::string& path);
 
+// config/rig.yaml: where one rig's processes meet and how its loop runs.
+struct RigParams {
+  std::string name;
+  // DDS
+  int domain_id = 0;
+  std::string partition;             // one per rig
+  std::string qos_file;              // resolved against the rig file's folder
+  bool shared_memory = true;         // false: UDPv4 only
+  std::vector<std::string> initial_peers;
+  // The real-time loop
+  double rate_hz = 200.0;            // must equal 1 / dt_s of the gain preset
+  int priority = 80;                 // SCHED_FIFO, 1..99
+  int cpu = -1;                      // -1: not pinned
+  bool lock_memory = true;
+  double lockstep_timeout_ms = 100.0;
+  int dds_cpu = -1;                  // the DDS threads' CPU, -1: not pinned
+};
+RigParams LoadRig(const std::string& path);
+
 // FNV-1a 64-bit hash of the bytes of the files, concatenated in the given
 // order, as 16 lower-case hex digits: recorded with each run so that results
 // can be traced back to the exact configuration. Throws ConfigError when a

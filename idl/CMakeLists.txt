@@ -1,0 +1,51 @@
+# DDS types and the Fast DDS wrapper.
+#   xvert_msgs  code fastddsgen generates from xvert_msgs.idl at build time
+#               (never committed); compiled without the project's warning
+#               flags, its headers exported as SYSTEM.
+#   xvert_dds   the thin wrapper (include/xvert/dds/participant.hpp) and the
+#               topic names (include/xvert/msg/topics.hpp).
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
+
+set(XVERT_IDL ${CMAKE_CURRENT_SOURCE_DIR}/xvert_msgs.idl)
+set(XVERT_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(XVERT_GEN_SOURCES
+  ${XVERT_GEN_DIR}/xvert_msgs.cxx
+  ${XVERT_GEN_DIR}/xvert_msgsPubSubTypes.cxx
+  ${XVERT_GEN_DIR}/xvert_msgsTypeObject.cxx
+)
+set(XVERT_GEN_HEADERS
+  ${XVERT_GEN_DIR}/xvert_msgs.h
+  ${XVERT_GEN_DIR}/xvert_msgsPubSubTypes.h
+  ${XVERT_GEN_DIR}/xvert_msgsTypeObject.h
+)
+# fastddsgen needs its -d directory to exist beforehand.
+add_custom_command(
+  OUTPUT ${XVERT_GEN_SOURCES} ${XVERT_GEN_HEADERS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${XVERT_GEN_DIR}
+  COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -typeobject -d ${XVERT_GEN_DIR} ${XVERT_IDL}
+  DEPENDS ${XVERT_IDL}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  COMMENT "fastddsgen: generating the DDS types of xvert_msgs.idl"
+  VERBATIM
+)
+
+add_library(xvert_msgs STATIC ${XVERT_GEN_SOURCES} ${XVERT_GEN_HEADERS})
+target_include_directories(xvert_msgs SYSTEM PUBLIC ${XVERT_GEN_DIR})
+target_include_directories(xvert_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(xvert_msgs PUBLIC fastrtps fastcdr)
+
+add_library(xvert_dds STATIC src/participant.cpp)
+target_link_libraries(xvert_dds PUBLIC xvert_msgs)
+target_compile_options(xvert_dds PRIVATE ${XVERT_WARNINGS})
+
+# The wrapper's test. It is built here, not by tests/CMakeLists.txt (whose
+# glob takes tests/*/*_test.cpp and links xvert_sim only): hence the .cc.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(dds_participant_test ${PROJECT_SOURCE_DIR}/tests/dds/participant_test.cc)
+target_link_libraries(dds_participant_test PRIVATE xvert_dds GTest::gtest_main)
+target_compile_options(dds_participant_test PRIVATE ${XVERT_WARNINGS})
+target_compile_definitions(dds_participant_test PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(dds_participant_test TEST_PREFIX "dds." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)

@@ -1,0 +1,486 @@
+// The Fast DDS side of xvert::dds (participant.hpp). Entity creation follows
+// the Fast DDS 2.x examples: participant -> register type -> topic ->
+// publisher/subscriber -> writer/reader, each checked; teardown is
+// delete_contained_entities then delete_participant.
+#include "xvert/dds/participant.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <new>
+#include <system_error>
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace xvert::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+namespace ftransport = eprosima::fastdds::rtps;
+using Duration = eprosima::fastrtps::Duration_t;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+// Profile names in config/dds/xvert_qos.xml.
+constexpr const char* kParticipantProfile = "xvert_participant";
+constexpr const char* kPeriodicProfile = "periodic";
+constexpr const char* kStatsProfile = "stats";
+
+// Write() on a best-effort writer never waits for readers; this bounds its
+// wait for the writer's own history lock, well under the 5 ms period.
+constexpr std::int32_t kPeriodicMaxBlockingNs = 1'000'000;
+// Payloads a periodic writer keeps beyond its history of 1. With data
+// sharing a reader takes samples straight from the writer's pool, so a reader
+// delayed by more than the pool (default: 1 + 1 samples, 5 ms at 200 Hz)
+// loses them, however deep its own history: 100 extra is 0.5 s at 200 Hz.
+constexpr std::int32_t kPeriodicExtraSamples = 100;
+// A KEEP_LAST reliable writer never waits for acknowledgements either; this
+// bounds the lock wait of a 1 Hz statistics write.
+constexpr std::int32_t kStatsMaxBlockingNs = 10'000'000;
+
+// DDS domain ids map onto UDP ports 7400 + 250 * domain + ...; 232 is the last
+// domain whose ports stay below 65536.
+constexpr int kMaxDomainId = 232;
+
+void SetError(std::string* error, std::string message) {
+  if (error) *error = std::move(message);
+}
+
+std::size_t QosIndex(Qos q) { return q == Qos::kPeriodic ? 0 : 1; }
+
+const char* ProfileName(Qos q) { return q == Qos::kPeriodic ? kPeriodicProfile : kStatsProfile; }
+
+// The built-in equivalents of xvert_qos.xml: keep the two in step (the test
+// tests/dds/participant_test.cc compares them).
+fdds::DomainParticipantQos BuiltinParticipantQos() {
+  fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
+  auto& discovery = q.wire_protocol().builtin.discovery_config;
+  // A vanished process is dropped after 10 s; announced every 2 s.
+  discovery.leaseDuration = Duration(10, 0);
+  discovery.leaseDuration_announcementperiod = Duration(2, 0);
+  // Five announcements 100 ms apart at start-up: fast discovery on a rig.
+  discovery.initial_announcements.count = 5;
+  discovery.initial_announcements.period = Duration(0, 100'000'000);
+  return q;
+}
+
+fdds::DataWriterQos BuiltinWriterQos(Qos kind) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  if (kind == Qos::kPeriodic) {
+    q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = Duration(0, kPeriodicMaxBlockingNs);
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    q.endpoint().history_memory_policy = frtps::PREALLOCATED_MEMORY_MODE;
+    q.resource_limits().extra_samples = kPeriodicExtraSamples;
+  } else {
+    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = Duration(0, kStatsMaxBlockingNs);
+    q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  }
+  return q;
+}
+
+fdds::DataReaderQos BuiltinReaderQos(Qos kind) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  if (kind == Qos::kPeriodic) {
+    q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    q.endpoint().history_memory_policy = frtps::PREALLOCATED_MEMORY_MODE;
+  } else {
+    q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  }
+  return q;
+}
+
+// "ip" or "ip:port" -> a UDPv4 locator. Port 0 (none given) makes Fast DDS
+// try the well-known ports of participant indices 0 to maxInitialPeersRange-1.
+bool ParsePeer(const std::string& text, frtps::Locator_t* loc, std::string* error) {
+  std::string ip = text;
+  std::uint32_t port = 0;
+  if (const auto colon = text.rfind(':'); colon != std::string::npos) {
+    ip = text.substr(0, colon);
+    const char* first = text.data() + colon + 1;
+    const char* last = text.data() + text.size();
+    const auto [end, ec] = std::from_chars(first, last, port);
+    if (ec != std::errc() || end != last || port == 0 || port > 65535) {
+      SetError(error, "initial peer '" + text + "': port must be an integer in [1, 65535]");
+      return false;
+    }
+  }
+  *loc = frtps::Locator_t(LOCATOR_KIND_UDPv4, port);
+  if (!frtps::IPLocator::isIPv4(ip) || !frtps::IPLocator::setIPv4(*loc, ip)) {
+    SetError(error, "initial peer '" + text + "': expected an IPv4 address, \"ip\" or \"ip:port\"");
+    return false;
+  }
+  return true;
+}
+
+// Transports come from DdsConfig, whatever the participant profile says:
+// the netns tests switch them per process.
+bool ConfigureTransports(const DdsConfig& c, fdds::DomainParticipantQos* q, std::string* error) {
+  auto& t = q->transport();
+  t.use_builtin_transports = false;
+  t.user_transports.clear();
+  if (c.shared_memory) t.user_transports.push_back(std::make_shared<ftransport::SharedMemTransportDescriptor>());
+  auto udp = std::make_shared<ftransport::UDPv4TransportDescriptor>();
+  // A full socket buffer drops the datagram instead of blocking the writing
+  // thread: right for best-effort streams; reliable ones repeat it.
+  udp->non_blocking_send = true;
+  t.user_transports.push_back(udp);
+
+  auto& peers = q->wire_protocol().builtin.initialPeersList;
+  for (const std::string& p : c.initial_peers) {
+    frtps::Locator_t loc;
+    if (!ParsePeer(p, &loc, error)) return false;
+    peers.push_back(loc);
+  }
+  return true;
+}
+
+}  // namespace
+
+namespace detail {
+
+struct ParticipantImpl {
+  DdsConfig config;
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  fdds::DataWriterQos writer_qos[2];
+  fdds::DataReaderQos reader_qos[2];
+
+  std::mutex mutex;  // guards topics and entity creation
+  std::map<std::string, fdds::Topic*, std::less<>> topics;
+
+  ParticipantImpl() = default;
+  ParticipantImpl(const ParticipantImpl&) = delete;
+  ParticipantImpl& operator=(const ParticipantImpl&) = delete;
+  ~ParticipantImpl() {
+    if (!participant) return;
+    // Writers and readers still alive hold a reference to this object, so
+    // by now only the publisher, subscriber and topics remain.
+    participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  // The topic `name` of the type factory makes, registering the type and
+  // creating the topic on first use. Caller holds mutex.
+  fdds::Topic* GetTopic(std::string_view name, TypeFactory factory, std::string* error) {
+    fdds::TypeSupport type(factory());
+    const std::string type_name = type.get_type_name();
+    if (participant->find_type(type_name).empty() && type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+      SetError(error, "cannot register type " + type_name);
+      return nullptr;
+    }
+    if (const auto it = topics.find(name); it != topics.end()) {
+      if (it->second->get_type_name() != type_name) {
+        SetError(error, "topic " + std::string(name) + " already has type " + it->second->get_type_name() +
+                            ", not " + type_name);
+        return nullptr;
+      }
+      return it->second;
+    }
+    fdds::Topic* topic = participant->create_topic(std::string(name), type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (!topic) {
+      SetError(error, "cannot create topic " + std::string(name) + " of type " + type_name);
+      return nullptr;
+    }
+    topics.emplace(std::string(name), topic);
+    return topic;
+  }
+};
+
+// Matched-endpoint count, kept by the Fast DDS listener thread.
+class MatchCount {
+ public:
+  void Set(int n) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      count_ = n;
+    }
+    cv_.notify_all();
+  }
+  int Get() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return count_;
+  }
+  bool WaitFor(int n, std::chrono::milliseconds timeout) const {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return cv_.wait_for(lock, timeout, [&] { return count_ >= n; });
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::condition_variable cv_;
+  int count_ = 0;
+};
+
+struct WriterImpl final : fdds::DataWriterListener {
+  std::shared_ptr<ParticipantImpl> owner;  // keeps the publisher alive
+  fdds::DataWriter* writer = nullptr;
+  MatchCount matched;
+
+  explicit WriterImpl(std::shared_ptr<ParticipantImpl> o) : owner(std::move(o)) {}
+  WriterImpl(const WriterImpl&) = delete;
+  WriterImpl& operator=(const WriterImpl&) = delete;
+  ~WriterImpl() override {
+    // The writer goes before its listener (this object's base).
+    if (writer) {
+      std::lock_guard<std::mutex> lock(owner->mutex);
+      owner->publisher->delete_datawriter(writer);
+    }
+  }
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched.Set(s.current_count);
+  }
+};
+
+struct ReaderImpl final : fdds::DataReaderListener {
+  std::shared_ptr<ParticipantImpl> owner;  // keeps the subscriber alive
+  fdds::DataReader* reader = nullptr;
+  MatchCount matched;
+  // WaitTake waits on DATA_AVAILABLE (the reader's StatusCondition) or the
+  // guard condition that Wake() triggers.
+  fdds::WaitSet waitset;
+  fdds::GuardCondition wake;
+  fdds::ConditionSeq active;
+
+  explicit ReaderImpl(std::shared_ptr<ParticipantImpl> o) : owner(std::move(o)) {}
+  ReaderImpl(const ReaderImpl&) = delete;
+  ReaderImpl& operator=(const ReaderImpl&) = delete;
+  ~ReaderImpl() override {
+    if (!reader) return;
+    waitset.detach_condition(reader->get_statuscondition());
+    waitset.detach_condition(wake);
+    std::lock_guard<std::mutex> lock(owner->mutex);
+    owner->subscriber->delete_datareader(reader);
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    matched.Set(s.current_count);
+  }
+};
+
+void WriterImplDeleter::operator()(WriterImpl* p) const noexcept { delete p; }
+void ReaderImplDeleter::operator()(ReaderImpl* p) const noexcept { delete p; }
+
+bool UntypedWriter::Write(const void* sample) noexcept {
+  // DataWriter::write takes a non-const pointer but only reads the sample.
+  return impl_->writer->write(const_cast<void*>(sample));
+}
+
+int UntypedWriter::matched() const noexcept { return impl_->matched.Get(); }
+
+bool UntypedWriter::WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept {
+  return impl_->matched.WaitFor(n, timeout);
+}
+
+bool UntypedReader::Take(void* sample) noexcept {
+  fdds::SampleInfo info;
+  // Skip samples without data (instance state changes): the caller wants
+  // valid samples only.
+  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) return true;
+  }
+  return false;
+}
+
+bool UntypedReader::WaitTake(void* sample, std::chrono::nanoseconds timeout) noexcept {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline = Clock::now() + timeout;
+  for (;;) {
+    if (Take(sample)) return true;
+    if (impl_->wake.get_trigger_value()) {
+      impl_->wake.set_trigger_value(false);  // one Wake() ends one wait
+      return false;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now()).count();
+    if (left <= 0) return false;
+    const std::int64_t kCapNs = 3600LL * 1'000'000'000LL;  // Duration_t holds 32-bit seconds
+    const std::int64_t wait_ns = std::min<std::int64_t>(left, kCapNs);
+    const Duration wait(static_cast<std::int32_t>(wait_ns / 1'000'000'000),
+                                static_cast<std::uint32_t>(wait_ns % 1'000'000'000));
+    // OK (data or wake) or TIMEOUT: either way the loop re-checks both.
+    (void)impl_->waitset.wait(impl_->active, wait);
+  }
+}
+
+void UntypedReader::Wake() noexcept { impl_->wake.set_trigger_value(true); }
+
+int UntypedReader::matched() const noexcept { return impl_->matched.Get(); }
+
+bool UntypedReader::WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept {
+  return impl_->matched.WaitFor(n, timeout);
+}
+
+std::uint64_t UntypedReader::LostSamples() const noexcept {
+  fdds::SampleLostStatus s;
+  if (impl_->reader->get_sample_lost_status(s) != ReturnCode_t::RETCODE_OK) return 0;
+  return static_cast<std::uint64_t>(std::max(0, s.total_count));
+}
+
+}  // namespace detail
+
+std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::string* error) noexcept try {
+  if (config.domain_id < 0 || config.domain_id > kMaxDomainId) {
+    SetError(error, "DDS domain id " + std::to_string(config.domain_id) + " is out of range [0, 232]");
+    return nullptr;
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const ReturnCode_t ok = ReturnCode_t::RETCODE_OK;
+  const bool from_file = !config.qos_file.empty();
+
+  // 1. Participant QoS: the file's profile or the built-in one, then the
+  //    name, transports and peers of this process.
+  fdds::DomainParticipantQos pqos = BuiltinParticipantQos();
+  if (from_file) {
+    // Loading a file a second time is harmless (Fast DDS skips it).
+    if (factory->load_XML_profiles_file(config.qos_file) != ok) {
+      SetError(error, config.qos_file + ": Fast DDS cannot load these XML profiles (its log says why)");
+      return nullptr;
+    }
+    if (factory->get_participant_qos_from_profile(kParticipantProfile, pqos) != ok) {
+      SetError(error, config.qos_file + ": no participant profile '" + kParticipantProfile + "'");
+      return nullptr;
+    }
+  }
+  pqos.name(config.participant_name);
+  if (!ConfigureTransports(config, &pqos, error)) return nullptr;
+
+  auto impl = std::make_shared<detail::ParticipantImpl>();
+  impl->config = config;
+  impl->participant = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), pqos);
+  if (!impl->participant) {
+    SetError(error, "cannot create a DDS participant on domain " + std::to_string(config.domain_id) +
+                        " (the Fast DDS log says why)");
+    return nullptr;
+  }
+
+  // 2. One publisher and one subscriber, in the rig's partition.
+  fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (!config.partition.empty()) {
+    pub_qos.partition().push_back(config.partition.c_str());
+    sub_qos.partition().push_back(config.partition.c_str());
+  }
+  impl->publisher = impl->participant->create_publisher(pub_qos);
+  impl->subscriber = impl->publisher ? impl->participant->create_subscriber(sub_qos) : nullptr;
+  if (!impl->subscriber) {
+    SetError(error, "cannot create the DDS publisher or subscriber in partition '" + config.partition + "'");
+    return nullptr;  // ~ParticipantImpl deletes what was made
+  }
+
+  // 3. Endpoint QoS of both families, resolved once.
+  for (Qos q : {Qos::kPeriodic, Qos::kStats}) {
+    const std::size_t i = QosIndex(q);
+    if (from_file) {
+      if (impl->publisher->get_datawriter_qos_from_profile(ProfileName(q), impl->writer_qos[i]) != ok ||
+          impl->subscriber->get_datareader_qos_from_profile(ProfileName(q), impl->reader_qos[i]) != ok) {
+        SetError(error, config.qos_file + ": no data_writer and data_reader profiles '" + ProfileName(q) + "'");
+        return nullptr;
+      }
+    } else {
+      impl->writer_qos[i] = BuiltinWriterQos(q);
+      impl->reader_qos[i] = BuiltinReaderQos(q);
+    }
+    if (!config.shared_memory) {
+      // Data sharing would bypass the transports between processes that
+      // see the same /dev/shm, network namespaces included.
+      impl->writer_qos[i].data_sharing().off();
+      impl->reader_qos[i].data_sharing().off();
+    }
+  }
+  return std::unique_ptr<Participant>(new Participant(std::move(impl)));
+} catch (const std::exception& e) {
+  SetError(error, std::string("DDS participant: ") + e.what());
+  return nullptr;
+}
+
+Participant::Participant(std::shared_ptr<detail::ParticipantImpl> impl) noexcept : impl_(std::move(impl)) {}
+
+Participant::~Participant() = default;
+
+const DdsConfig& Participant::config() const noexcept { return impl_->config; }
+
+detail::WriterImplPtr Participant::MakeWriterImpl(std::string_view topic_name, detail::TypeFactory factory, Qos q,
+                                                  std::string* error) noexcept try {
+  detail::WriterImplPtr w(new detail::WriterImpl(impl_));
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  fdds::Topic* topic = impl_->GetTopic(topic_name, factory, error);
+  if (!topic) return nullptr;
+  w->writer = impl_->publisher->create_datawriter(topic, impl_->writer_qos[QosIndex(q)], w.get(),
+                                                  fdds::StatusMask::publication_matched());
+  if (!w->writer) {
+    SetError(error, "cannot create a DDS writer on " + std::string(topic_name) + " with QoS '" + ProfileName(q) +
+                        "' (the Fast DDS log says why)");
+    return nullptr;
+  }
+  return w;
+} catch (const std::exception& e) {
+  SetError(error, "DDS writer on " + std::string(topic_name) + ": " + e.what());
+  return nullptr;
+}
+
+detail::ReaderImplPtr Participant::MakeReaderImpl(std::string_view topic_name, detail::TypeFactory factory, Qos q,
+                                                  int history_depth, std::string* error) noexcept try {
+  detail::ReaderImplPtr r(new detail::ReaderImpl(impl_));
+  fdds::DataReaderQos qos = impl_->reader_qos[QosIndex(q)];
+  if (history_depth > 0) {
+    qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = history_depth;
+    auto& limits = qos.resource_limits();
+    limits.max_samples_per_instance = std::max(limits.max_samples_per_instance, history_depth);
+    limits.max_samples = std::max(limits.max_samples, history_depth);
+  }
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    fdds::Topic* topic = impl_->GetTopic(topic_name, factory, error);
+    if (!topic) return nullptr;
+    r->reader = impl_->subscriber->create_datareader(topic, qos, r.get(), fdds::StatusMask::subscription_matched());
+  }
+  if (!r->reader) {
+    SetError(error, "cannot create a DDS reader on " + std::string(topic_name) + " with QoS '" + ProfileName(q) +
+                        "' (the Fast DDS log says why)");
+    return nullptr;
+  }
+  fdds::StatusCondition& data = r->reader->get_statuscondition();
+  data.set_enabled_statuses(fdds::StatusMask::data_available());
+  if (r->waitset.attach_condition(data) != ReturnCode_t::RETCODE_OK ||
+      r->waitset.attach_condition(r->wake) != ReturnCode_t::RETCODE_OK) {
+    SetError(error, "cannot attach the wait conditions of the reader on " + std::string(topic_name));
+    return nullptr;
+  }
+  r->active.reserve(2);
+  return r;
+} catch (const std::exception& e) {
+  SetError(error, "DDS reader on " + std::string(topic_name) + ": " + e.what());
+  return nullptr;
+}
+
+}  // namespace xvert::dds

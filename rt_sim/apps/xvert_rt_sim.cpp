@@ -1,0 +1,160 @@
+// xvert_rt_sim: the real-time simulator node. Flies the maneuver on a
+// SCHED_FIFO loop at the gain preset's rate, publishes what the sensors see
+// over DDS and flies on the commands it receives (or on its own SIL
+// controller), and reports its own timing as carefully as cyclictest.
+//
+// Modes: sil (controller in process), hitl (commands from DDS, zero-order
+// hold), lockstep (waits, with a timeout, for the command answering each
+// frame: deterministic). SIGINT/SIGTERM end the run cleanly: the report and
+// every log are written, nothing queued is lost.
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "node.hpp"
+#include "xvert/sim/experiment.hpp"
+
+namespace {
+
+namespace sim = xvert::sim;
+namespace node = xvert::sim::node;
+using xvert::ctrl::ControllerKind;
+
+// Set by the signal handler: a lock-free atomic is async-signal-safe.
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void OnSignal(int) { g_stop.store(true, std::memory_order_relaxed); }
+
+bool ParseKind(const std::string& s, ControllerKind* k) {
+  if (s == "BNC" || s == "bnc") *k = ControllerKind::kBnc;
+  else if (s == "NDI" || s == "ndi") *k = ControllerKind::kNdi;
+  else if (s == "INDI" || s == "indi") *k = ControllerKind::kIndi;
+  else return false;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Real-time X-Vert simulator node (SCHED_FIFO loop, Fast DDS)"};
+  const std::string root = XVERT_SOURCE_DIR;
+  sim::ExperimentConfig cfg = sim::DefaultExperimentConfig(root);
+  std::string rig_path = root + "/config/rig.yaml";
+  std::string mode_name = "sil", controller = "INDI", report_json, truth_csv;
+  std::uint64_t seed = 1;
+  double duration_s = 0.0;
+  bool no_noise = false, no_realtime = false, responder = false, quiet = false, no_shm = false;
+  int priority = -1, cpu = -2, domain = -1, wait_readers = 0;
+  double lockstep_timeout_ms = 0.0;
+  std::string partition;
+  std::vector<std::string> peers;
+  app.add_option("--mode", mode_name, "sil | hitl | lockstep")->check(CLI::IsMember({"sil", "hitl", "lockstep"}));
+  app.add_option("--controller", controller, "SIL / responder controller: BNC, NDI or INDI");
+  app.add_option("--vehicle", cfg.vehicle_path, "vehicle and sensor parameters");
+  app.add_option("--gains", cfg.gains_path, "gain preset (its dt_s is the loop period)");
+  app.add_option("--maneuver", cfg.maneuver_path, "maneuver");
+  app.add_option("--rig", rig_path, "rig settings (DDS domain, partition, QoS, loop priority, CPUs)");
+  app.add_option("--seed", seed, "sensor noise seed");
+  app.add_option("--duration", duration_s, "stop after this many simulated seconds (0: the whole maneuver)");
+  app.add_option("--priority", priority, "override the rig's SCHED_FIFO priority");
+  app.add_option("--cpu", cpu, "override the rig's loop CPU (-1: not pinned)");
+  app.add_option("--domain", domain, "override the rig's DDS domain");
+  app.add_option("--partition", partition, "override the rig's DDS partition");
+  app.add_flag("--no-shm", no_shm, "UDPv4 only (no shared-memory transport)");
+  app.add_option("--peer", peers, "unicast discovery peer (repeatable)");
+  app.add_flag("--no-noise", no_noise, "noise-free sensors");
+  app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO and mlockall (the report says so)");
+  app.add_flag("--responder", responder, "answer frames with an in-process DDS flight controller");
+  app.add_option("--truth-csv", truth_csv, "write the ground truth of every step to this CSV");
+  app.add_option("--report-json", report_json, "write the final report as JSON here");
+  app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_option("--wait-readers", wait_readers, "wait (10 s at most) for this many frame readers before starting");
+  app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "override the rig's lockstep timeout");
+  CLI11_PARSE(app, argc, argv);
+
+  sim::LoadedExperiment e;
+  sim::RigParams rig;
+  try {
+    e = sim::LoadExperiment(cfg);
+    rig = sim::LoadRig(rig_path);
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "xvert_rt_sim: %s\n", ex.what());
+    return 2;
+  }
+  ControllerKind kind;
+  if (!ParseKind(controller, &kind)) {
+    std::fprintf(stderr, "xvert_rt_sim: --controller: unknown controller '%s' (BNC, NDI, INDI)\n", controller.c_str());
+    return 2;
+  }
+  const double loop_rate = 1.0 / sim::PeriodFromFloat(e.gains.dt_s);
+  if (std::fabs(loop_rate - rig.rate_hz) > 1e-6 * rig.rate_hz) {
+    std::fprintf(stderr, "xvert_rt_sim: %s: loop.rate_hz = %g does not match the gain preset '%s' (dt_s = %g s, %g Hz)\n",
+                 rig_path.c_str(), rig.rate_hz, e.gains.name.c_str(), double(e.gains.dt_s), loop_rate);
+    return 2;
+  }
+
+  node::NodeOptions o;
+  o.loop.mode = mode_name == "sil" ? node::Mode::kSil : mode_name == "hitl" ? node::Mode::kHitl : node::Mode::kLockstep;
+  const sim::SilSetup s = sim::MakeSilSetup(e, kind, seed);
+  o.loop.sim = {s.vehicle, s.sensors, s.maneuver, sim::PeriodFromFloat(e.gains.dt_s), seed, !no_noise, s.max_substep_s};
+  o.loop.fc = s.fc;
+  o.loop.run_id = std::random_device{}();
+  o.loop.lockstep_timeout_ns =
+      static_cast<std::int64_t>((lockstep_timeout_ms > 0.0 ? lockstep_timeout_ms : rig.lockstep_timeout_ms) * 1e6);
+  o.wait_for_readers = wait_readers;
+  o.loop.stats_period_steps = static_cast<std::int64_t>(std::lround(loop_rate));
+  if (duration_s > 0.0) o.loop.max_steps = static_cast<std::int64_t>(std::lround(duration_s * loop_rate));
+  o.realtime.priority = priority > 0 ? priority : rig.priority;
+  o.realtime.cpu = cpu >= -1 ? cpu : rig.cpu;
+  o.realtime.lock_memory = rig.lock_memory;
+  if (no_realtime) {
+    o.realtime.priority = 0;
+    o.realtime.lock_memory = false;
+  }
+  o.dds.domain_id = domain >= 0 ? domain : rig.domain_id;
+  o.dds.partition = partition.empty() ? rig.partition : partition;
+  o.dds.qos_file = rig.qos_file;
+  o.dds.shared_memory = rig.shared_memory && !no_shm;
+  o.dds.initial_peers = peers.empty() ? rig.initial_peers : peers;
+  o.dds.participant_name = "xvert_rt_sim";
+  o.responder = responder;
+  o.responder_fc = s.fc;
+  o.publisher_cpu = rig.dds_cpu;
+  o.truth_csv_path = truth_csv;
+  o.progress = !quiet;
+  o.config_hash = e.config_hash;
+  o.report_json_path = report_json;
+
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  if (!quiet) {
+    std::fprintf(stderr, "[rt_sim] mode %s, %s, %.0f Hz, domain %d partition '%s'%s, run id %u\n", mode_name.c_str(),
+                 controller.c_str(), loop_rate, o.dds.domain_id, o.dds.partition.c_str(),
+                 o.dds.shared_memory ? "" : " (UDP only)", o.loop.run_id);
+  }
+  const node::NodeResult r = node::RunNode(o, &g_stop);
+  if (!r.ok) {
+    std::fprintf(stderr, "xvert_rt_sim: %s\n", r.error.c_str());
+    return 2;
+  }
+  if (!r.grant.realtime()) std::fprintf(stderr, "xvert_rt_sim: not real-time: %s\n", r.grant.note.c_str());
+  std::fputs(node::FormatReport(o, r).c_str(), stdout);
+  if (!report_json.empty()) {
+    std::ofstream out(report_json);
+    out << node::ReportJson(o, r);
+    if (!out) {
+      std::fprintf(stderr, "xvert_rt_sim: %s: cannot write the report\n", report_json.c_str());
+      return 2;
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,80 @@
+// Plain-data mirrors of the DDS types (idl/xvert_msgs.idl) that cross the
+// lock-free queues between the real-time loop and the DDS threads. The
+// generated classes are not trivially copyable; these are, and the DDS
+// threads convert them (dds_bridge.cpp). Same fields, same units.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace xvert::sim::node {
+
+enum class CommandSource : std::uint8_t { kSil = 0, kFc = 1, kFailsafe = 2 };
+
+struct FramePod {
+  std::uint32_t run_id = 0;
+  std::uint64_t seq = 0;
+  double sim_time_s = 0.0;
+  std::int64_t send_mono_ns = 0;
+  std::array<float, 3> acc_mps2{};
+  std::array<float, 3> gyr_radps{};
+  float sonar_m = 0.0f;
+  bool sonar_timeout = false;
+  float u_ref_mps = 0.0f;
+  std::array<float, 3> w_ref_radps{};
+  float pd_ref_m = 0.0f;
+  std::array<float, 4> q_ref{};
+};
+
+struct CommandPod {
+  std::uint32_t run_id = 0;
+  std::uint64_t frame_seq = 0;
+  std::int64_t frame_send_mono_ns = 0;
+  std::int64_t send_mono_ns = 0;
+  std::int64_t receive_mono_ns = 0;  // when the subscriber thread took it (not on the wire)
+  CommandSource source = CommandSource::kSil;
+  float delta_right_rad = 0.0f, delta_left_rad = 0.0f, tau_right = 0.0f, tau_left = 0.0f;
+  float delta_a_rad = 0.0f, delta_e_rad = 0.0f, tau_r = 0.0f, tau_t = 0.0f;
+};
+
+struct StatePod {
+  std::uint32_t run_id = 0;
+  std::uint64_t seq = 0;
+  double sim_time_s = 0.0;
+  std::array<double, 3> p_ned_m{};
+  std::array<double, 3> v_body_mps{};
+  std::array<double, 3> w_body_radps{};
+  std::array<double, 4> q{};
+  std::array<double, 2> omega_rotor_radps{};
+  std::array<double, 3> specific_force_mps2{};
+  std::uint16_t contacts = 0;
+  std::uint64_t applied_cmd_seq = 0;
+  std::int64_t command_age_steps = -1;
+};
+
+struct SummaryPod {
+  std::uint64_t count = 0;
+  std::int64_t min_ns = 0, p50_ns = 0, p90_ns = 0, p99_ns = 0, p999_ns = 0, max_ns = 0;
+};
+
+inline constexpr int kCommandAgeBins = 16;
+
+struct LoopStatsPod {
+  std::uint32_t run_id = 0;
+  std::uint64_t steps = 0;
+  double sim_time_s = 0.0;
+  bool realtime = false;
+  std::int32_t priority = 0;
+  std::int32_t cpu = -1;
+  double rate_hz = 0.0;
+  std::uint64_t overruns = 0;
+  std::uint64_t missed_deadlines = 0;
+  std::uint64_t command_timeouts = 0;
+  std::uint64_t commands_received = 0;
+  std::uint64_t frames_dropped = 0;
+  SummaryPod wakeup_window, wakeup_total, compute_total;
+  std::array<std::uint64_t, kCommandAgeBins> command_age_hist{};
+  std::uint64_t no_command_steps = 0;
+};
+
+}  // namespace xvert::sim::node

@@ -1,0 +1,431 @@
+#include "node.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <chrono>
+#include <cinttypes>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "xvert/msg/topics.hpp"
+#include "xvert/rt/clock.hpp"
+#include "xvert_msgs.h"
+
+namespace xvert::sim::node {
+
+namespace {
+
+using std::chrono::milliseconds;
+
+template <typename A, typename B>
+void CopyArray(const A& from, B& to) {
+  for (size_t i = 0; i < to.size(); ++i) to[i] = static_cast<typename B::value_type>(from[i]);
+}
+
+msg::SensorFrame ToMsg(const FramePod& p) {
+  msg::SensorFrame m;
+  m.run_id(p.run_id);
+  m.seq(p.seq);
+  m.sim_time_s(p.sim_time_s);
+  m.send_mono_ns(static_cast<std::uint64_t>(p.send_mono_ns));
+  m.acc_mps2(p.acc_mps2);
+  m.gyr_radps(p.gyr_radps);
+  m.sonar_m(p.sonar_m);
+  m.sonar_timeout(p.sonar_timeout);
+  m.u_ref_mps(p.u_ref_mps);
+  m.w_ref_radps(p.w_ref_radps);
+  m.pd_ref_m(p.pd_ref_m);
+  m.q_ref(p.q_ref);
+  return m;
+}
+
+msg::VehicleState ToMsg(const StatePod& p) {
+  msg::VehicleState m;
+  m.run_id(p.run_id);
+  m.seq(p.seq);
+  m.sim_time_s(p.sim_time_s);
+  m.p_ned_m(p.p_ned_m);
+  m.v_body_mps(p.v_body_mps);
+  m.w_body_radps(p.w_body_radps);
+  m.q(p.q);
+  m.omega_rotor_radps(p.omega_rotor_radps);
+  m.specific_force_mps2(p.specific_force_mps2);
+  m.contacts(p.contacts);
+  m.applied_cmd_seq(p.applied_cmd_seq);
+  m.command_age_steps(static_cast<std::int32_t>(p.command_age_steps));
+  return m;
+}
+
+msg::LatencySummary ToMsg(const SummaryPod& p) {
+  msg::LatencySummary m;
+  m.count(p.count);
+  m.min_ns(p.min_ns);
+  m.p50_ns(p.p50_ns);
+  m.p90_ns(p.p90_ns);
+  m.p99_ns(p.p99_ns);
+  m.p999_ns(p.p999_ns);
+  m.max_ns(p.max_ns);
+  return m;
+}
+
+msg::LoopStats ToMsg(const LoopStatsPod& p) {
+  msg::LoopStats m;
+  m.run_id(p.run_id);
+  m.steps(p.steps);
+  m.sim_time_s(p.sim_time_s);
+  m.realtime(p.realtime);
+  m.priority(p.priority);
+  m.cpu(p.cpu);
+  m.rate_hz(p.rate_hz);
+  m.overruns(p.overruns);
+  m.missed_deadlines(p.missed_deadlines);
+  m.command_timeouts(p.command_timeouts);
+  m.commands_received(p.commands_received);
+  m.frames_dropped(p.frames_dropped);
+  m.wakeup_window(ToMsg(p.wakeup_window));
+  m.wakeup_total(ToMsg(p.wakeup_total));
+  m.compute_total(ToMsg(p.compute_total));
+  m.command_age_hist(p.command_age_hist);
+  m.no_command_steps(p.no_command_steps);
+  return m;
+}
+
+CommandPod FromMsg(const msg::ActuatorCommand& m) {
+  CommandPod p;
+  p.run_id = m.run_id();
+  p.frame_seq = m.frame_seq();
+  p.frame_send_mono_ns = static_cast<std::int64_t>(m.frame_send_mono_ns());
+  p.send_mono_ns = static_cast<std::int64_t>(m.send_mono_ns());
+  p.source = m.source() == msg::COMMAND_SIL ? CommandSource::kSil
+             : m.source() == msg::COMMAND_FC ? CommandSource::kFc
+                                             : CommandSource::kFailsafe;
+  p.delta_right_rad = m.delta_right_rad();
+  p.delta_left_rad = m.delta_left_rad();
+  p.tau_right = m.tau_right();
+  p.tau_left = m.tau_left();
+  p.delta_a_rad = m.delta_a_rad();
+  p.delta_e_rad = m.delta_e_rad();
+  p.tau_r = m.tau_r();
+  p.tau_t = m.tau_t();
+  return p;
+}
+
+void PinThread(int cpu) {
+  if (cpu < 0) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+}
+
+void WriteTruthHeader(std::FILE* f) {
+  std::fputs(
+      "seq,sim_time_s,pn_m,pe_m,pd_m,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps,q0,q1,q2,q3,omega_r_radps,"
+      "omega_l_radps,contacts,applied_cmd_seq,command_age_steps\n",
+      f);
+}
+
+void WriteTruthRow(std::FILE* f, const StatePod& s) {
+  std::fprintf(f,
+               "%" PRIu64 ",%.3f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+               "%.17g,%.17g,%u,%" PRIu64 ",%" PRId64 "\n",
+               s.seq, s.sim_time_s, s.p_ned_m[0], s.p_ned_m[1], s.p_ned_m[2], s.v_body_mps[0], s.v_body_mps[1],
+               s.v_body_mps[2], s.w_body_radps[0], s.w_body_radps[1], s.w_body_radps[2], s.q[0], s.q[1], s.q[2],
+               s.q[3], s.omega_rotor_radps[0], s.omega_rotor_radps[1], unsigned(s.contacts), s.applied_cmd_seq,
+               s.command_age_steps);
+}
+
+void PrintProgress(const LoopStatsPod& p, std::int64_t total_steps) {
+  std::fprintf(stderr,
+               "[rt_sim] t %6.1f s  step %7" PRIu64 "/%" PRId64 "  wake-up p50 %5.0f us p99 %6.0f us max %7.0f us  "
+               "overruns %" PRIu64 "  missed %" PRIu64 "  commands %" PRIu64 "  timeouts %" PRIu64 "\n",
+               p.sim_time_s, p.steps, total_steps, double(p.wakeup_window.p50_ns) * 1e-3,
+               double(p.wakeup_window.p99_ns) * 1e-3, double(p.wakeup_window.max_ns) * 1e-3, p.overruns,
+               p.missed_deadlines, p.commands_received, p.command_timeouts);
+}
+
+}  // namespace
+
+NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
+  NodeResult res;
+  res.metadata = rt::CollectRunMetadata();
+  // The loop owns its queues (a few hundred kB): on the heap, before the
+  // real-time thread starts.
+  auto loop = std::make_unique<RtLoop>(o.loop);
+  if (loop->error()) {
+    res.error = std::string("flight controller parameter '") + loop->error() + "' is invalid";
+    return res;
+  }
+
+  std::string err;
+  auto participant = dds::Participant::Create(o.dds, &err);
+  if (!participant) {
+    res.error = "DDS participant: " + err;
+    return res;
+  }
+  auto frame_writer = participant->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err);
+  auto state_writer =
+      frame_writer ? participant->MakeWriter<msg::VehicleState>(msg::topic::kVehicleState, dds::Qos::kPeriodic, &err)
+                   : nullptr;
+  auto stats_writer =
+      state_writer ? participant->MakeWriter<msg::LoopStats>(msg::topic::kLoopStats, dds::Qos::kStats, &err) : nullptr;
+  auto command_reader =
+      stats_writer
+          ? participant->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, &err)
+          : nullptr;
+  if (!command_reader) {
+    res.error = "DDS endpoints: " + err;
+    return res;
+  }
+  std::unique_ptr<dds::Reader<msg::SensorFrame>> responder_reader;
+  std::unique_ptr<dds::Writer<msg::ActuatorCommand>> responder_writer;
+  ctrl::FlightController responder_fc;
+  if (o.responder) {
+    if (const char* e = responder_fc.Configure(o.responder_fc)) {
+      res.error = std::string("responder flight controller parameter '") + e + "' is invalid";
+      return res;
+    }
+    responder_reader = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err);
+    responder_writer =
+        responder_reader
+            ? participant->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, &err)
+            : nullptr;
+    if (!responder_writer) {
+      res.error = "DDS responder endpoints: " + err;
+      return res;
+    }
+    // The loop must not start before the command path exists, or lockstep
+    // would count the discovery time as timeouts.
+    if (!frame_writer->WaitForMatch(1, milliseconds(5000)) || !command_reader->WaitForMatch(1, milliseconds(5000))) {
+      res.error = "DDS: the in-process responder did not match within 5 s";
+      return res;
+    }
+  }
+
+  if (o.wait_for_readers > 0 &&
+      !frame_writer->WaitForMatch(o.wait_for_readers + (o.responder ? 1 : 0),
+                                  milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0)))) {
+    res.error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
+                std::to_string(o.wait_timeout_s) + " s";
+    return res;
+  }
+
+  std::FILE* truth = nullptr;
+  if (!o.truth_csv_path.empty()) {
+    truth = std::fopen(o.truth_csv_path.c_str(), "w");
+    if (!truth) {
+      res.error = o.truth_csv_path + ": cannot open for writing";
+      return res;
+    }
+    WriteTruthHeader(truth);
+  }
+  if (o.keep_truth) res.truth.reserve(static_cast<size_t>(loop->total_steps()));
+
+  std::atomic<bool> done{false};
+  std::uint64_t frames_published = 0, states_published = 0, responder_commands = 0;
+
+  // Publisher: everything the loop hands over goes out, in order, until the
+  // loop has finished and its queues are empty.
+  std::thread publisher([&] {
+    PinThread(o.publisher_cpu);
+    auto& signal = loop->publish_signal();
+    std::uint32_t seen = signal.load(std::memory_order_acquire);
+    FramePod f;
+    StatePod s;
+    LoopStatsPod st;
+    for (;;) {
+      const bool finishing = done.load(std::memory_order_acquire);
+      bool any = false;
+      while (loop->frames_out().Pop(&f)) {
+        any = true;
+        if (frame_writer->Write(ToMsg(f))) ++frames_published;
+      }
+      while (loop->states_out().Pop(&s)) {
+        any = true;
+        if (state_writer->Write(ToMsg(s))) ++states_published;
+        if (truth) WriteTruthRow(truth, s);
+        if (o.keep_truth) res.truth.push_back(s);
+      }
+      while (loop->stats_out().Pop(&st)) {
+        any = true;
+        stats_writer->Write(ToMsg(st));
+        if (o.progress && !finishing) PrintProgress(st, loop->total_steps());
+      }
+      if (finishing && !any) break;
+      if (!any) {
+        signal.wait(seen, std::memory_order_acquire);
+        seen = signal.load(std::memory_order_acquire);
+      }
+    }
+  });
+
+  // Subscriber: commands into the loop's queue.
+  std::thread subscriber([&] {
+    PinThread(o.publisher_cpu);
+    msg::ActuatorCommand c;
+    while (!done.load(std::memory_order_acquire)) {
+      if (!command_reader->WaitTake(&c, milliseconds(20))) continue;
+      CommandPod p = FromMsg(c);
+      p.receive_mono_ns = rt::MonotonicNs();
+      (void)loop->commands_in().Push(p);  // a full queue means the loop is gone
+    }
+  });
+
+  // Responder: the portable flight controller behind DDS, in this process.
+  std::thread responder;
+  if (o.responder) {
+    responder = std::thread([&] {
+      PinThread(o.publisher_cpu);
+      msg::SensorFrame f;
+      msg::ActuatorCommand c;
+      bool first = true;
+      while (!done.load(std::memory_order_acquire)) {
+        if (!responder_reader->WaitTake(&f, milliseconds(20))) continue;
+        if (first) {
+          responder_fc.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, f.sonar_m());
+          first = false;
+        }
+        ctrl::Sensors z;
+        z.acc_mps2 = {f.acc_mps2()[0], f.acc_mps2()[1], f.acc_mps2()[2]};
+        z.gyr_radps = {f.gyr_radps()[0], f.gyr_radps()[1], f.gyr_radps()[2]};
+        z.sonar_m = f.sonar_m();
+        ctrl::Reference r;
+        r.u_mps = f.u_ref_mps();
+        r.w_radps = {f.w_ref_radps()[0], f.w_ref_radps()[1], f.w_ref_radps()[2]};
+        r.pd_m = f.pd_ref_m();
+        r.q = {f.q_ref()[0], f.q_ref()[1], f.q_ref()[2], f.q_ref()[3]};
+        const ctrl::FlightControllerOutput out = responder_fc.Step(z, r);
+        c.run_id(f.run_id());
+        c.frame_seq(f.seq());
+        c.frame_send_mono_ns(f.send_mono_ns());
+        c.source(msg::COMMAND_FC);
+        c.delta_right_rad(out.actuators.delta_right_rad);
+        c.delta_left_rad(out.actuators.delta_left_rad);
+        c.tau_right(out.actuators.tau_right);
+        c.tau_left(out.actuators.tau_left);
+        c.delta_a_rad(out.u.delta_a_rad);
+        c.delta_e_rad(out.u.delta_e_rad);
+        c.tau_r(out.u.tau_r);
+        c.tau_t(out.u.tau_t);
+        c.send_mono_ns(static_cast<std::uint64_t>(rt::MonotonicNs()));
+        if (responder_writer->Write(c)) ++responder_commands;
+      }
+    });
+  }
+
+  // The real-time loop.
+  std::thread rt_thread([&] {
+    res.grant = rt::EnterRealtime(o.realtime);
+    loop->SetGrant(res.grant);
+    const bool paced = o.clock_paced && o.loop.mode != Mode::kLockstep;
+    if (paced) {
+      const auto period_ns = static_cast<std::int64_t>(o.loop.sim.dt_s * 1e9 + 0.5);
+      rt::PeriodicTimer timer(period_ns);
+      timer.Start(rt::MonotonicNs() + period_ns);
+      while (!(stop && stop->load(std::memory_order_relaxed))) {
+        const rt::PeriodicTimer::Tick tick = timer.WaitNext();
+        if (!loop->Step(&tick)) break;
+      }
+    } else {
+      while (!(stop && stop->load(std::memory_order_relaxed)) && loop->Step(nullptr)) {
+      }
+    }
+  });
+  rt_thread.join();
+  res.interrupted = stop && stop->load() && loop->steps() < loop->total_steps();
+
+  // The final statistics go out too (this thread is now the queue's only
+  // producer: the loop thread has ended).
+  res.stats = loop->Snapshot();
+  (void)loop->stats_out().Push(res.stats);
+  done.store(true, std::memory_order_release);
+  loop->publish_signal().fetch_add(1, std::memory_order_release);
+  loop->publish_signal().notify_all();
+  publisher.join();
+  subscriber.join();
+  if (responder.joinable()) responder.join();
+  command_reader->Wake();
+  if (truth) std::fclose(truth);
+  res.frames_published = frames_published;
+  res.states_published = states_published;
+  res.responder_commands = responder_commands;
+  res.ok = true;
+  return res;
+}
+
+namespace {
+
+std::string Us(std::int64_t ns) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", double(ns) * 1e-3);
+  return b;
+}
+
+std::string SummaryLine(const char* name, const SummaryPod& s) {
+  std::ostringstream os;
+  os << "  " << name << " [us]: n " << s.count << "  min " << Us(s.min_ns) << "  p50 " << Us(s.p50_ns) << "  p90 "
+     << Us(s.p90_ns) << "  p99 " << Us(s.p99_ns) << "  p99.9 " << Us(s.p999_ns) << "  max " << Us(s.max_ns) << "\n";
+  return os.str();
+}
+
+std::string SummaryJson(const SummaryPod& s) {
+  std::ostringstream os;
+  os << "{\"count\": " << s.count << ", \"min_ns\": " << s.min_ns << ", \"p50_ns\": " << s.p50_ns
+     << ", \"p90_ns\": " << s.p90_ns << ", \"p99_ns\": " << s.p99_ns << ", \"p999_ns\": " << s.p999_ns
+     << ", \"max_ns\": " << s.max_ns << "}";
+  return os.str();
+}
+
+}  // namespace
+
+std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
+  std::ostringstream os;
+  const LoopStatsPod& s = r.stats;
+  os << "rt_sim report: mode " << ToString(o.loop.mode) << ", " << s.rate_hz << " Hz, " << s.steps << " steps ("
+     << s.sim_time_s << " s)" << (r.interrupted ? ", interrupted" : "") << "\n";
+  os << "  real-time: " << (s.realtime ? "yes" : "NO (not a real-time run)") << ", SCHED_FIFO priority "
+     << s.priority << ", cpu " << s.cpu;
+  if (!r.grant.note.empty()) os << " (" << r.grant.note << ")";
+  os << "\n";
+  os << "  host " << r.metadata.hostname << ", kernel " << r.metadata.kernel_release << ", preemption "
+     << r.metadata.preemption << ", governor " << r.metadata.cpu_governor << ", config " << o.config_hash << "\n";
+  os << SummaryLine("wake-up latency", s.wakeup_total);
+  os << SummaryLine("step compute   ", s.compute_total);
+  os << "  overruns " << s.overruns << ", missed deadlines " << s.missed_deadlines << ", lockstep timeouts "
+     << s.command_timeouts << ", frames dropped " << s.frames_dropped << "\n";
+  os << "  commands received " << s.commands_received << ", steps without any command " << s.no_command_steps
+     << "\n  command age [steps]:";
+  for (int i = 0; i < kCommandAgeBins; ++i) {
+    if (s.command_age_hist[static_cast<size_t>(i)] == 0) continue;
+    os << "  " << i << (i == kCommandAgeBins - 1 ? "+" : "") << ": " << s.command_age_hist[static_cast<size_t>(i)];
+  }
+  os << "\n  published: frames " << r.frames_published << ", ground truth " << r.states_published;
+  if (o.responder) os << ", responder commands " << r.responder_commands;
+  os << "\n";
+  return os.str();
+}
+
+std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
+  const LoopStatsPod& s = r.stats;
+  std::ostringstream os;
+  os << "{\n  \"mode\": \"" << ToString(o.loop.mode) << "\",\n  \"rate_hz\": " << s.rate_hz
+     << ",\n  \"steps\": " << s.steps << ",\n  \"sim_time_s\": " << s.sim_time_s
+     << ",\n  \"interrupted\": " << (r.interrupted ? "true" : "false")
+     << ",\n  \"realtime\": " << (s.realtime ? "true" : "false") << ",\n  \"priority\": " << s.priority
+     << ",\n  \"cpu\": " << s.cpu << ",\n  \"realtime_note\": \"" << r.grant.note << "\""
+     << ",\n  \"config_hash\": \"" << o.config_hash << "\""
+     << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << SummaryJson(s.wakeup_total)
+     << ",\n  \"compute_time\": " << SummaryJson(s.compute_total) << ",\n  \"overruns\": " << s.overruns
+     << ",\n  \"missed_deadlines\": " << s.missed_deadlines << ",\n  \"lockstep_timeouts\": " << s.command_timeouts
+     << ",\n  \"frames_dropped\": " << s.frames_dropped << ",\n  \"commands_received\": " << s.commands_received
+     << ",\n  \"no_command_steps\": " << s.no_command_steps << ",\n  \"command_age_hist\": [";
+  for (int i = 0; i < kCommandAgeBins; ++i) os << (i ? ", " : "") << s.command_age_hist[static_cast<size_t>(i)];
+  os << "],\n  \"frames_published\": " << r.frames_published << ",\n  \"states_published\": " << r.states_published
+     << "\n}\n";
+  return os.str();
+}
+
+}  // namespace xvert::sim::node

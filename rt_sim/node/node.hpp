@@ -1,0 +1,61 @@
+// The simulator node: the real-time loop (rt_loop.hpp) on a SCHED_FIFO
+// thread, and around it the non-real-time threads that talk DDS:
+//   publisher   frames, ground truth and loop statistics out (woken by the
+//               loop through a futex, never the other way round)
+//   subscriber  actuator commands in, through a lock-free queue
+//   responder   optional: an in-process DDS flight controller that answers
+//               each frame with a command over real DDS (lockstep tests, and
+//               a HITL loop without a hil_server)
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rt_loop.hpp"
+#include "xvert/dds/participant.hpp"
+#include "xvert/rt/realtime.hpp"
+#include "xvert/rt/run_metadata.hpp"
+
+namespace xvert::sim::node {
+
+struct NodeOptions {
+  RtLoop::Config loop;
+  rt::RealtimeRequest realtime;     // for the loop thread
+  bool clock_paced = true;          // SIL/HITL: absolute-deadline timer; lockstep is never paced
+  dds::DdsConfig dds;
+  int wait_for_readers = 0;         // frame readers to wait for before the first step
+  double wait_timeout_s = 10.0;
+  bool responder = false;
+  ctrl::FlightControllerParams responder_fc;
+  int publisher_cpu = -1;           // pin the DDS threads (-1: leave to the scheduler)
+  std::string truth_csv_path;       // ground truth per step, written by the publisher thread
+  bool keep_truth = false;          // also return it in NodeResult (tests)
+  bool progress = true;             // one line per stats period on stderr
+  std::string config_hash;
+  std::string report_json_path;
+};
+
+struct NodeResult {
+  bool ok = false;
+  std::string error;                // one line when !ok
+  LoopStatsPod stats;               // cumulative, at the end
+  rt::RealtimeGrant grant;
+  rt::RunMetadata metadata;
+  std::uint64_t frames_published = 0;
+  std::uint64_t states_published = 0;
+  std::uint64_t responder_commands = 0;
+  bool interrupted = false;         // stopped by the stop flag (SIGINT/SIGTERM)
+  std::vector<StatePod> truth;      // when keep_truth
+};
+
+// Runs to the end of the maneuver (or max_steps), or until *stop becomes
+// true. Never throws.
+NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop);
+
+// The end-of-run report, human-readable and as JSON.
+std::string FormatReport(const NodeOptions& o, const NodeResult& r);
+std::string ReportJson(const NodeOptions& o, const NodeResult& r);
+
+}  // namespace xvert::sim::node

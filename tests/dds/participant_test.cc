@@ -1,0 +1,315 @@
+// xvert::dds::Participant: the QoS file, delivery, partitions, transient
+// local statistics, and the reader's timed wait and wake-up. Each test runs in
+// its own process under ctest, on domain 100 + pid % 100, so that parallel
+// runs do not see each other.
+#include <gtest/gtest.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "xvert/dds/participant.hpp"
+
+namespace xvert::dds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+using Duration = eprosima::fastrtps::Duration_t;
+using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+const std::string kQosFile = std::string(XVERT_SOURCE_DIR) + "/config/dds/xvert_qos.xml";
+constexpr milliseconds kMatchTimeout{3000};
+
+int TestDomain() { return 100 + static_cast<int>(getpid() % 100); }
+
+// A partition of its own per test, in case the tests share a process.
+std::string TestPartition() {
+  return std::string("xvert_test_") + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+}
+
+DdsConfig Config(const std::string& partition, bool from_file) {
+  DdsConfig c;
+  c.domain_id = TestDomain();
+  c.partition = partition;
+  c.qos_file = from_file ? kQosFile : "";
+  c.participant_name = "xvert_test";
+  return c;
+}
+
+std::unique_ptr<Participant> MustCreate(const DdsConfig& c) {
+  std::string err;
+  auto p = Participant::Create(c, &err);
+  EXPECT_NE(p, nullptr) << err;
+  return p;
+}
+
+msg::SensorFrame Frame(std::uint64_t seq) {
+  msg::SensorFrame f;
+  f.run_id(0xC0FFEEu);
+  f.seq(seq);
+  f.sim_time_s(static_cast<double>(seq) * 0.005);
+  f.send_mono_ns(1'000'000'000ULL + seq);
+  const float s = static_cast<float>(seq);
+  f.acc_mps2({s, -s, 9.81f});
+  f.gyr_radps({0.1f * s, 0.2f, -0.3f});
+  f.sonar_m(1.5f + s);
+  f.sonar_timeout(seq % 2 == 1);
+  f.u_ref_mps(2.0f);
+  f.w_ref_radps({0.0f, 0.5f, -s});
+  f.pd_ref_m(-1.0f - s);
+  f.q_ref({0.70710678f, 0.0f, 0.70710678f, s});
+  return f;
+}
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+// --- The QoS file ----------------------------------------------------------
+
+TEST(QosFile, LoadsWithTheValuesOfTheBuiltInQos) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  ASSERT_EQ(factory->load_XML_profiles_file(kQosFile), ReturnCode_t::RETCODE_OK);
+
+  fdds::DomainParticipantQos pq;
+  ASSERT_EQ(factory->get_participant_qos_from_profile("xvert_participant", pq), ReturnCode_t::RETCODE_OK);
+  const auto& d = pq.wire_protocol().builtin.discovery_config;
+  EXPECT_EQ(d.leaseDuration, Duration(10, 0));
+  EXPECT_EQ(d.leaseDuration_announcementperiod, Duration(2, 0));
+  EXPECT_EQ(d.initial_announcements.count, 5u);
+  EXPECT_EQ(d.initial_announcements.period, Duration(0, 100'000'000));
+
+  // Endpoint profiles are read through a publisher and a subscriber.
+  fdds::DomainParticipant* p = factory->create_participant(static_cast<fdds::DomainId_t>(TestDomain()), pq);
+  ASSERT_NE(p, nullptr);
+  fdds::Publisher* pub = p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::Subscriber* sub = p->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  ASSERT_NE(pub, nullptr);
+  ASSERT_NE(sub, nullptr);
+
+  fdds::DataWriterQos w;
+  fdds::DataReaderQos r;
+  ASSERT_EQ(pub->get_datawriter_qos_from_profile("periodic", w), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(w.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(w.reliability().max_blocking_time, Duration(0, 1'000'000));
+  EXPECT_EQ(w.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(w.history().depth, 1);
+  EXPECT_EQ(w.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_EQ(w.endpoint().history_memory_policy, frtps::PREALLOCATED_MEMORY_MODE);
+  EXPECT_EQ(w.resource_limits().extra_samples, 100);
+  ASSERT_EQ(sub->get_datareader_qos_from_profile("periodic", r), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(r.reliability().kind, fdds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(r.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(r.history().depth, 1);
+  EXPECT_EQ(r.endpoint().history_memory_policy, frtps::PREALLOCATED_MEMORY_MODE);
+
+  ASSERT_EQ(pub->get_datawriter_qos_from_profile("stats", w), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(w.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(w.reliability().max_blocking_time, Duration(0, 10'000'000));
+  EXPECT_EQ(w.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(w.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(w.history().depth, 1);
+  EXPECT_EQ(w.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_EQ(w.endpoint().history_memory_policy, frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
+  EXPECT_EQ(w.resource_limits().extra_samples, 1);  // the default
+  ASSERT_EQ(sub->get_datareader_qos_from_profile("stats", r), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(r.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(r.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(r.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(r.history().depth, 1);
+  EXPECT_EQ(r.endpoint().history_memory_policy, frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
+
+  EXPECT_EQ(p->delete_contained_entities(), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(factory->delete_participant(p), ReturnCode_t::RETCODE_OK);
+
+  // And the wrapper takes it.
+  EXPECT_NE(MustCreate(Config(TestPartition(), true)), nullptr);
+}
+
+// --- Bad configuration: one-line errors, no participant --------------------
+
+TEST(ParticipantConfig, RejectsBadInputWithAOneLineError) {
+  std::string err;
+  DdsConfig c = Config(TestPartition(), false);
+  c.domain_id = 233;
+  EXPECT_EQ(Participant::Create(c, &err), nullptr);
+  EXPECT_NE(err.find("domain id 233"), std::string::npos) << err;
+
+  c = Config(TestPartition(), false);
+  c.initial_peers = {"10.0.0.300"};
+  EXPECT_EQ(Participant::Create(c, &err), nullptr);
+  EXPECT_NE(err.find("10.0.0.300"), std::string::npos) << err;
+  c.initial_peers = {"10.0.0.2:70000"};
+  EXPECT_EQ(Participant::Create(c, &err), nullptr);
+  EXPECT_NE(err.find("port"), std::string::npos) << err;
+
+  c = Config(TestPartition(), false);
+  c.qos_file = "/nonexistent/xvert_qos.xml";
+  EXPECT_EQ(Participant::Create(c, &err), nullptr);
+  EXPECT_NE(err.find("/nonexistent/xvert_qos.xml"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+}
+
+// --- Delivery, with the built-in QoS and with the file's -------------------
+
+class QosSource : public ::testing::TestWithParam<bool> {};  // true: xvert_qos.xml
+
+TEST_P(QosSource, PeriodicDeliversInOrderWithContentIntact) {
+  const DdsConfig c = Config(TestPartition(), GetParam());
+  auto pub = MustCreate(c);
+  auto sub = MustCreate(c);
+  ASSERT_TRUE(pub && sub);
+  std::string err;
+  auto w = pub->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+  ASSERT_NE(w, nullptr) << err;
+  auto r = sub->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+  ASSERT_NE(r, nullptr) << err;
+  ASSERT_TRUE(w->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(r->WaitForMatch(1, kMatchTimeout));
+  EXPECT_EQ(w->matched(), 1);
+  EXPECT_EQ(r->matched(), 1);
+
+  // Keep last 1: one sample in flight at a time, as at 200 Hz.
+  msg::SensorFrame got;
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    const msg::SensorFrame sent = Frame(k);
+    ASSERT_TRUE(w->Write(sent)) << k;
+    ASSERT_TRUE(r->WaitTake(&got, milliseconds(1000))) << "sample " << k << " not delivered";
+    ASSERT_EQ(got.seq(), k);
+    ASSERT_TRUE(got == sent) << "sample " << k << " changed on the way";
+  }
+  EXPECT_FALSE(r->Take(&got));
+  EXPECT_EQ(r->LostSamples(), 0u);
+}
+
+TEST_P(QosSource, StatsReachAReaderCreatedAfterTheWrite) {
+  const DdsConfig c = Config(TestPartition(), GetParam());
+  auto pub = MustCreate(c);
+  ASSERT_NE(pub, nullptr);
+  std::string err;
+  auto w = pub->MakeWriter<msg::LoopStats>(msg::topic::kLoopStats, Qos::kStats, &err);
+  ASSERT_NE(w, nullptr) << err;
+  msg::LoopStats s;
+  s.steps(41);
+  ASSERT_TRUE(w->Write(s));
+  s.steps(42);  // keep last 1: only this one is kept for late joiners
+  s.rate_hz(200.0);
+  ASSERT_TRUE(w->Write(s));
+
+  auto sub = MustCreate(c);
+  ASSERT_NE(sub, nullptr);
+  auto r = sub->MakeReader<msg::LoopStats>(msg::topic::kLoopStats, Qos::kStats, &err);
+  ASSERT_NE(r, nullptr) << err;
+  msg::LoopStats got;
+  ASSERT_TRUE(r->WaitTake(&got, kMatchTimeout)) << "the late reader got nothing";
+  EXPECT_EQ(got.steps(), 42u);
+  EXPECT_EQ(got.rate_hz(), 200.0);
+  EXPECT_FALSE(r->WaitTake(&got, milliseconds(200))) << "KEEP_LAST 1 should keep one sample only";
+}
+
+INSTANTIATE_TEST_SUITE_P(BuiltinAndFile, QosSource, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "File" : "Builtin"; });
+
+// --- Partitions -------------------------------------------------------------
+
+TEST(Partition, AReaderInAnotherPartitionReceivesNothing) {
+  const std::string part = TestPartition();
+  auto pub = MustCreate(Config(part, false));
+  auto same = MustCreate(Config(part, false));
+  auto other = MustCreate(Config(part + "_other", false));
+  ASSERT_TRUE(pub && same && other);
+  std::string err;
+  auto w = pub->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+  auto r_same = same->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err, 100);
+  auto r_other = other->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err, 100);
+  ASSERT_TRUE(w && r_same && r_other) << err;
+  ASSERT_TRUE(w->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(r_same->WaitForMatch(1, kMatchTimeout));
+
+  msg::SensorFrame got;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    ASSERT_TRUE(w->Write(Frame(k)));
+    ASSERT_TRUE(r_same->WaitTake(&got, milliseconds(1000)));
+  }
+  EXPECT_FALSE(r_other->WaitTake(&got, milliseconds(200)));
+  EXPECT_EQ(r_other->matched(), 0);
+  EXPECT_EQ(w->matched(), 1);
+}
+
+// --- WaitTake: timeout and Wake() ------------------------------------------
+
+TEST(WaitTake, TimesOutWithoutSpinning) {
+  const DdsConfig c = Config(TestPartition(), false);
+  auto pub = MustCreate(c);
+  auto sub = MustCreate(c);
+  ASSERT_TRUE(pub && sub);
+  std::string err;
+  auto w = pub->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+  auto r = sub->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+  ASSERT_TRUE(w && r) << err;
+  ASSERT_TRUE(w->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(r->WaitForMatch(1, kMatchTimeout));
+  // Once data has arrived and been taken, DATA_AVAILABLE must not keep the
+  // wait set awake.
+  msg::SensorFrame got;
+  ASSERT_TRUE(w->Write(Frame(7)));
+  ASSERT_TRUE(r->WaitTake(&got, milliseconds(1000)));
+
+  const double cpu0 = ThreadCpuMs();
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(r->WaitTake(&got, milliseconds(300)));
+  const auto waited = Clock::now() - t0;
+  EXPECT_GE(waited, milliseconds(300));
+  EXPECT_LT(waited, milliseconds(600));
+  EXPECT_LT(ThreadCpuMs() - cpu0, 50.0) << "WaitTake spun instead of sleeping";
+}
+
+TEST(WaitTake, WakeEndsAWaitEarly) {
+  auto sub = MustCreate(Config(TestPartition(), false));
+  ASSERT_NE(sub, nullptr);
+  std::string err;
+  auto r = sub->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, Qos::kPeriodic, &err);
+  ASSERT_NE(r, nullptr) << err;
+  msg::ActuatorCommand got;
+
+  std::thread waker([&] {
+    std::this_thread::sleep_for(milliseconds(100));
+    r->Wake();
+  });
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(r->WaitTake(&got, std::chrono::seconds(10)));
+  const auto waited = Clock::now() - t0;
+  waker.join();
+  EXPECT_GE(waited, milliseconds(90));
+  EXPECT_LT(waited, milliseconds(2000));
+
+  // A Wake() with no wait in progress ends the next one at once, so a stop
+  // request cannot fall between the caller's flag check and its wait.
+  r->Wake();
+  const auto t1 = Clock::now();
+  EXPECT_FALSE(r->WaitTake(&got, std::chrono::seconds(10)));
+  EXPECT_LT(Clock::now() - t1, milliseconds(500));
+  // ...and only that one.
+  const auto t2 = Clock::now();
+  EXPECT_FALSE(r->WaitTake(&got, milliseconds(100)));
+  EXPECT_GE(Clock::now() - t2, milliseconds(100));
+}
+
+}  // namespace
+}  // namespace xvert::dds

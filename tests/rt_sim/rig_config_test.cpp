@@ -1,0 +1,71 @@
+// config/rig.yaml: the shipped file loads; bad values stop with one line
+// naming the file, key and value.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "xvert/sim/config_io.hpp"
+
+namespace xvert::sim {
+namespace {
+
+const std::string kRoot = XVERT_SOURCE_DIR;
+
+TEST(RigConfig, ShippedFileLoads) {
+  const RigParams r = LoadRig(kRoot + "/config/rig.yaml");
+  EXPECT_EQ(r.name, "loopback");
+  EXPECT_EQ(r.domain_id, 0);
+  EXPECT_EQ(r.partition, "xvert_rig0");
+  EXPECT_TRUE(std::filesystem::exists(r.qos_file)) << r.qos_file;
+  EXPECT_DOUBLE_EQ(r.rate_hz, 200.0);
+  EXPECT_EQ(r.priority, 80);
+  EXPECT_TRUE(r.initial_peers.empty());
+}
+
+struct BadRig {
+  const char* name;
+  const char* from;
+  const char* to;
+  const char* key;
+};
+
+class BadRigTest : public ::testing::TestWithParam<BadRig> {};
+
+TEST_P(BadRigTest, IsRejectedNamingTheKey) {
+  const BadRig& c = GetParam();
+  std::ifstream in(kRoot + "/config/rig.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find(c.from);
+  ASSERT_NE(at, std::string::npos) << c.from;
+  text.replace(at, std::string(c.from).size(), c.to);
+  // Next to the shipped file so that the relative QoS path still resolves.
+  const std::string path = kRoot + "/config/.rig_test_" + c.name + ".yaml";
+  std::ofstream(path) << text;
+  try {
+    LoadRig(path);
+    std::filesystem::remove(path);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    std::filesystem::remove(path);
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos);
+    EXPECT_NE(what.find(path), std::string::npos);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadRigTest,
+    ::testing::Values(BadRig{"priority", "priority: 80", "priority: 120", "loop.priority"},
+                      BadRig{"domain", "domain_id: 0", "domain_id: 300", "dds.domain_id"},
+                      BadRig{"qos", "qos_file: dds/xvert_qos.xml", "qos_file: dds/none.xml", "dds.qos_file"},
+                      BadRig{"rate", "rate_hz: 200", "rate_hz: fast", "loop.rate_hz"},
+                      BadRig{"unknown", "lock_memory: true", "lock_memroy: true", "loop.lock_memroy"},
+                      BadRig{"cpu", "cpu: 1 ", "cpu: -3 ", "loop.cpu"},
+                      BadRig{"peers", "initial_peers: []", "initial_peers: 10.0.0.2", "dds.initial_peers"}),
+    [](const ::testing::TestParamInfo<BadRig>& p) { return std::string(p.param.name); });
+
+}  // namespace
+}  // namespace xvert::sim
