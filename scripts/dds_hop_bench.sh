@@ -40,10 +40,12 @@ done
 REF_P50_US=8
 REF_P99_US=14
 
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
 if [[ ! -f "$BUILD/build.ninja" && ! -f "$BUILD/Makefile" ]]; then
-  cmake -S "$ROOT" -B "$BUILD" -G Ninja >&2
+  cmake -S "$ROOT" -B "$BUILD" -G Ninja >"$TMP/build.log" 2>&1 || { cat "$TMP/build.log" >&2; exit 2; }
 fi
-cmake --build "$BUILD" --target xvert_listen xvert_dds_ping >&2
+cmake --build "$BUILD" --target xvert_listen xvert_dds_ping >>"$TMP/build.log" 2>&1 || { cat "$TMP/build.log" >&2; exit 2; }
 LISTEN="$BUILD/hil_server/xvert_listen"
 PING="$BUILD/hil_server/xvert_dds_ping"
 
@@ -52,8 +54,6 @@ PING="$BUILD/hil_server/xvert_dds_ping"
 DOMAIN=$(( 200 + $$ % 30 ))
 PARTITION="xvert_hop_bench_$$"
 COUNT=$(python3 -c "print(round($RATE * $SECS))")
-TMP="$(mktemp -d)"
-trap 'rm -rf "$TMP"' EXIT
 
 status=0
 for mode in shm udp; do

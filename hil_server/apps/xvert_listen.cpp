@@ -238,6 +238,7 @@ int Listen(const Options& o, dds::Participant& participant, Summary* out) {
     if (stop.load() || now >= end_ns) break;
     if (reader->WaitTake(&sample, std::chrono::nanoseconds(std::min(end_ns - now, kPollNs)))) {
       account(sample, MonoNs());
+      had_writer = true;  // a sample means a writer, even one that never timed out a wait
       continue;
     }
     const int writers = reader->matched();

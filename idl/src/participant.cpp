@@ -69,8 +69,9 @@ std::size_t QosIndex(Qos q) { return q == Qos::kPeriodic ? 0 : 1; }
 
 const char* ProfileName(Qos q) { return q == Qos::kPeriodic ? kPeriodicProfile : kStatsProfile; }
 
-// The built-in equivalents of xvert_qos.xml: keep the two in step (the test
-// tests/dds/participant_test.cc compares them).
+// The built-in equivalents of xvert_qos.xml: keep the two in step
+// (tests/dds/participant_test.cc checks the file's values against these and
+// runs its behaviour tests with both).
 fdds::DomainParticipantQos BuiltinParticipantQos() {
   fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
   auto& discovery = q.wire_protocol().builtin.discovery_config;

@@ -160,6 +160,12 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     return res;
   }
 
+  // Thread placement: the calling thread moves to the DDS CPU first, so that
+  // every thread created from here on (Fast DDS's own receive, event and
+  // discovery threads included) inherits it and keeps off the loop's CPU.
+  // The loop thread then pins itself to its own CPU.
+  PinThread(o.publisher_cpu);
+
   std::string err;
   auto participant = dds::Participant::Create(o.dds, &err);
   if (!participant) {
@@ -316,7 +322,10 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     });
   }
 
-  // The real-time loop.
+  // The real-time loop, with the CPUs kept out of deep idle states for the
+  // run (cyclictest's default too).
+  const rt::CpuLatencyRequest pm_qos(o.realtime.priority > 0 ? o.cpu_dma_latency_us : -1);
+  res.cpu_dma_latency_us = pm_qos.active() ? pm_qos.latency_us() : -1;
   std::thread rt_thread([&] {
     res.grant = rt::EnterRealtime(o.realtime);
     loop->SetGrant(res.grant);
@@ -387,7 +396,8 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
   os << "rt_sim report: mode " << ToString(o.loop.mode) << ", " << s.rate_hz << " Hz, " << s.steps << " steps ("
      << s.sim_time_s << " s)" << (r.interrupted ? ", interrupted" : "") << "\n";
   os << "  real-time: " << (s.realtime ? "yes" : "NO (not a real-time run)") << ", SCHED_FIFO priority "
-     << s.priority << ", cpu " << s.cpu;
+     << s.priority << ", cpu " << s.cpu << ", DDS threads on cpu " << o.publisher_cpu << ", cpu_dma_latency "
+     << (r.cpu_dma_latency_us >= 0 ? std::to_string(r.cpu_dma_latency_us) + " us" : std::string("not held"));
   if (!r.grant.note.empty()) os << " (" << r.grant.note << ")";
   os << "\n";
   os << "  host " << r.metadata.hostname << ", kernel " << r.metadata.kernel_release << ", preemption "
@@ -415,8 +425,9 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"steps\": " << s.steps << ",\n  \"sim_time_s\": " << s.sim_time_s
      << ",\n  \"interrupted\": " << (r.interrupted ? "true" : "false")
      << ",\n  \"realtime\": " << (s.realtime ? "true" : "false") << ",\n  \"priority\": " << s.priority
-     << ",\n  \"cpu\": " << s.cpu << ",\n  \"realtime_note\": \"" << r.grant.note << "\""
-     << ",\n  \"config_hash\": \"" << o.config_hash << "\""
+     << ",\n  \"cpu\": " << s.cpu << ",\n  \"dds_cpu\": " << o.publisher_cpu
+     << ",\n  \"cpu_dma_latency_us\": " << r.cpu_dma_latency_us << ",\n  \"realtime_note\": " << rt::JsonQuote(r.grant.note)
+     << ",\n  \"config_hash\": " << rt::JsonQuote(o.config_hash)
      << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << SummaryJson(s.wakeup_total)
      << ",\n  \"compute_time\": " << SummaryJson(s.compute_total) << ",\n  \"overruns\": " << s.overruns
      << ",\n  \"missed_deadlines\": " << s.missed_deadlines << ",\n  \"lockstep_timeouts\": " << s.command_timeouts

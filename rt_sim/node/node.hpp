@@ -23,6 +23,7 @@ namespace xvert::sim::node {
 struct NodeOptions {
   RtLoop::Config loop;
   rt::RealtimeRequest realtime;     // for the loop thread
+  int cpu_dma_latency_us = 0;       // PM QoS wake-up latency held during the run; -1: none
   bool clock_paced = true;          // SIL/HITL: absolute-deadline timer; lockstep is never paced
   dds::DdsConfig dds;
   int wait_for_readers = 0;         // frame readers to wait for before the first step
@@ -42,6 +43,7 @@ struct NodeResult {
   std::string error;                // one line when !ok
   LoopStatsPod stats;               // cumulative, at the end
   rt::RealtimeGrant grant;
+  int cpu_dma_latency_us = -1;      // the PM QoS request in force (-1: none)
   rt::RunMetadata metadata;
   std::uint64_t frames_published = 0;
   std::uint64_t states_published = 0;

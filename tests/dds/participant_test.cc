@@ -81,7 +81,9 @@ double ThreadCpuMs() {
 
 // --- The QoS file ----------------------------------------------------------
 
-TEST(QosFile, LoadsWithTheValuesOfTheBuiltInQos) {
+// The values are those of the built-in QoS (participant.cpp); the behaviour
+// tests below run with both.
+TEST(QosFile, LoadsWithTheExpectedValues) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   ASSERT_EQ(factory->load_XML_profiles_file(kQosFile), ReturnCode_t::RETCODE_OK);
 

@@ -2,6 +2,8 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -134,6 +136,12 @@ RealtimeGrant EnterRealtime(const RealtimeRequest& request) {
                                 ", RLIMIT_RTPRIO " + RlimitText(RLIMIT_RTPRIO) +
                                 " (needs root, CAP_SYS_NICE or rtprio limit); thread stays SCHED_OTHER");
   }
+  // Timer slack: the kernel may defer an hrtimer wake-up by the thread's
+  // slack (50 us by default) to batch wake-ups. Not every kernel drops it for
+  // real-time threads, so ask for the minimum (1 ns; 0 would mean "default").
+  if (prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0) {
+    AppendNote(&grant.note, "timer slack unchanged: " + ErrnoText(errno));
+  }
   // Report what is in force, not what was asked.
   int policy = SCHED_OTHER;
   sched_param now{};
@@ -148,6 +156,27 @@ bool ReturnToNormal() {
   sched_param param{};
   param.sched_priority = 0;
   return pthread_setschedparam(pthread_self(), SCHED_OTHER, &param) == 0;
+}
+
+CpuLatencyRequest::CpuLatencyRequest(int max_latency_us) {
+  if (max_latency_us < 0) return;
+  fd_ = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (fd_ < 0) {
+    note_ = "cpu_dma_latency request refused: /dev/cpu_dma_latency: " + ErrnoText(errno);
+    return;
+  }
+  const std::int32_t value = max_latency_us;
+  if (write(fd_, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+    note_ = "cpu_dma_latency request refused: write: " + ErrnoText(errno);
+    close(fd_);
+    fd_ = -1;
+    return;
+  }
+  latency_us_ = max_latency_us;
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() {
+  if (fd_ >= 0) close(fd_);
 }
 
 }  // namespace xvert::rt

@@ -28,6 +28,28 @@ struct RealtimeRequest {
   std::size_t prefault_stack_bytes = 512 * 1024;  // stack to touch now; 0 for none
 };
 
+// Holds a PM QoS CPU wake-up latency request (/dev/cpu_dma_latency) for
+// its lifetime, as cyclictest does by default: with it the idle CPUs stay in
+// shallow states (on a virtual machine they poll instead of halting the
+// vCPU), which removes tens of microseconds from every timer wake-up. The
+// request ends when the file is closed, here in the destructor.
+class CpuLatencyRequest {
+ public:
+  // max_latency_us >= 0; a negative value makes no request.
+  explicit CpuLatencyRequest(int max_latency_us);
+  ~CpuLatencyRequest();
+  CpuLatencyRequest(const CpuLatencyRequest&) = delete;
+  CpuLatencyRequest& operator=(const CpuLatencyRequest&) = delete;
+  bool active() const { return fd_ >= 0; }
+  int latency_us() const { return latency_us_; }
+  const std::string& note() const { return note_; }  // one line when refused
+
+ private:
+  int fd_ = -1;
+  int latency_us_ = -1;
+  std::string note_;
+};
+
 struct RealtimeGrant {
   bool fifo = false;           // the thread runs SCHED_FIFO
   bool memory_locked = false;  // mlockall succeeded
