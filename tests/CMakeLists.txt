@@ -31,7 +31,7 @@ target_compile_definitions(sim_bench PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_
 # 77 reports a skip (with its reason on stdout). Run one at a time: they
 # pace real-time loops on a 2-core machine.
 if(TARGET xvert_rt_sim AND TARGET xvert_listen)
-  foreach(t frames_reach_reader lockstep_deterministic dds_across_netns)
+  foreach(t frames_reach_reader lockstep_deterministic dds_across_netns signal_and_refusal)
     add_test(NAME integration.${t}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)

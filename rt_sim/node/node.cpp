@@ -163,7 +163,10 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   // Thread placement: the calling thread moves to the DDS CPU first, so that
   // every thread created from here on (Fast DDS's own receive, event and
   // discovery threads included) inherits it and keeps off the loop's CPU.
-  // The loop thread then pins itself to its own CPU.
+  // The loop thread gets the original mask back, then pins itself.
+  cpu_set_t original_mask;
+  CPU_ZERO(&original_mask);
+  pthread_getaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
   PinThread(o.publisher_cpu);
 
   std::string err;
@@ -327,6 +330,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   const rt::CpuLatencyRequest pm_qos(o.realtime.priority > 0 ? o.cpu_dma_latency_us : -1);
   res.cpu_dma_latency_us = pm_qos.active() ? pm_qos.latency_us() : -1;
   std::thread rt_thread([&] {
+    pthread_setaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
     res.grant = rt::EnterRealtime(o.realtime);
     loop->SetGrant(res.grant);
     const bool paced = o.clock_paced && o.loop.mode != Mode::kLockstep;
@@ -358,6 +362,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   if (responder.joinable()) responder.join();
   command_reader->Wake();
   if (truth) std::fclose(truth);
+  pthread_setaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
   res.frames_published = frames_published;
   res.states_published = states_published;
   res.responder_commands = responder_commands;

@@ -39,7 +39,9 @@ namespace xvert::dds {
 enum class Qos {
   // 200 Hz streams: BEST_EFFORT, KEEP_LAST 1, VOLATILE, preallocated history.
   // Write() never waits for a reader; it may wait at most 1 ms for the
-  // writer's own history lock (max_blocking_time).
+  // writer's own history lock (max_blocking_time). The writer keeps 100
+  // payloads beyond its history, so that a data-sharing reader up to 0.5 s
+  // late (at 200 Hz) still gets every sample its own depth can hold.
   kPeriodic,
   // 1 Hz statistics: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: a monitor that
   // starts late still gets the last sample. KEEP_LAST never waits for
@@ -56,9 +58,10 @@ struct DdsConfig {
   std::string qos_file;
   std::string participant_name = "xvert";
   // true: Fast DDS's shared-memory transport and data sharing between
-  // processes of one host, UDPv4 for the rest. false: UDPv4 only (and no
-  // data sharing), so that traffic really crosses a network, e.g. between
-  // network namespaces, which share /dev/shm.
+  // processes Fast DDS takes to be on one host, UDPv4 for the rest. false:
+  // UDPv4 only (no SHM transport, no data sharing), so that traffic really
+  // crosses a network (the netns tests) whatever Fast DDS takes for one host:
+  // network namespaces share /dev/shm.
   bool shared_memory = true;
   // Unicast discovery peers, "ip" or "ip:port" (port: the peer's metatraffic
   // unicast port, 7400 + 250 * domain + 10 + 2 * participant index). Without
@@ -187,8 +190,10 @@ class Reader {
   // is none. Never blocks.
   bool Take(T* out) noexcept { return r_.Take(out); }
   // As Take, but waits up to timeout for a sample (a WaitSet on
-  // DATA_AVAILABLE). False on timeout, or when Wake() was called: one Wake()
-  // ends the current wait, or the next one if none is in progress.
+  // DATA_AVAILABLE; it sleeps, it does not poll). False on timeout, or when
+  // Wake() was called: one Wake() ends the current wait, or else the next
+  // one that finds no sample, so a stop request made just before a wait is
+  // not lost.
   bool WaitTake(T* out, std::chrono::nanoseconds timeout) noexcept { return r_.WaitTake(out, timeout); }
   // Ends a WaitTake from another thread (a GuardCondition), for a clean stop.
   void Wake() noexcept { r_.Wake(); }
