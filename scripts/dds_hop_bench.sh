@@ -55,10 +55,19 @@ DOMAIN=$(( 200 + $$ % 30 ))
 PARTITION="xvert_hop_bench_$$"
 COUNT=$(python3 -c "print(round($RATE * $SECS))")
 
+# The last two modes hold a PM QoS wake-up latency request of 0 us
+# (/dev/cpu_dma_latency, as cyclictest and xvert_rt_sim do during a run): the
+# idle vCPU then polls instead of halting, and a cross-CPU wake-up is cheap.
+MODES="shm udp"
+if [[ -w /dev/cpu_dma_latency ]]; then MODES="shm udp shm_qos udp_qos"; fi
 status=0
-for mode in shm udp; do
+for mode in $MODES; do
   flags=(--domain "$DOMAIN" --partition "$PARTITION" --cpu "$CPU")
-  [[ "$mode" == udp ]] && flags+=(--no-shm)
+  [[ "$mode" == udp* ]] && flags+=(--no-shm)
+  if [[ "$mode" == *_qos ]]; then
+    exec 3>/dev/cpu_dma_latency
+    printf '\0\0\0\0' >&3
+  fi
   # The listener stops when the writer leaves; --duration only bounds it.
   "$LISTEN" --topic frames "${flags[@]}" --duration "$(( SECS + 30 ))" --until-unmatched \
     --expect-count "$COUNT" --json >"$TMP/listen_$mode.json" 2>"$TMP/listen_$mode.err" &
@@ -78,9 +87,10 @@ for mode in shm udp; do
     exit 2
   fi
   (( lstatus == 0 )) || status=1
+  if [[ "$mode" == *_qos ]]; then exec 3>&-; fi
 done
 
-python3 - "$TMP" "$RATE" "$SECS" "$CPU" "$REF_P50_US" "$REF_P99_US" <<'EOF'
+python3 - "$TMP" "$RATE" "$SECS" "$CPU" "$REF_P50_US" "$REF_P99_US" $MODES <<'EOF'
 import json, os, platform, sys
 tmp, rate, secs, cpu, ref50, ref99 = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4]), float(sys.argv[5]), float(sys.argv[6])
 load = os.getloadavg()
@@ -88,14 +98,15 @@ print(f"DDS hop benchmark: SensorFrame at {rate:g} Hz for {secs:g} s, xvert_dds_
 print(f"  host {platform.node()}, kernel {platform.release()}, {os.cpu_count()} CPUs, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
 print(f"  placement: {'both pinned to CPU %d' % cpu if cpu >= 0 else 'not pinned'}, SCHED_OTHER; latency = take time (WaitSet thread) - send_mono_ns, CLOCK_MONOTONIC")
 print()
-print(f"  {'mode':<22}{'received':>12}{'gaps':>6}{'p50 us':>9}{'p99 us':>9}{'max us':>9}{'Write p50 us':>14}{'p50 / ref':>11}{'p99 / ref':>11}")
-names = {"shm": "shared memory allowed", "udp": "UDPv4 loopback only"}
-for mode in ("shm", "udp"):
+print(f"  {'mode':<26}{'received':>12}{'gaps':>6}{'p50 us':>9}{'p99 us':>9}{'max us':>9}{'Write p50 us':>14}{'p50 / ref':>11}{'p99 / ref':>11}")
+names = {"shm": "shared memory allowed", "udp": "UDPv4 loopback only",
+         "shm_qos": "shm, cpu_dma_latency 0", "udp_qos": "UDPv4, cpu_dma_latency 0"}
+for mode in sys.argv[7:]:
     l = json.load(open(f"{tmp}/listen_{mode}.json"))
     p = json.load(open(f"{tmp}/ping_{mode}.json"))
     lat = l.get("latency_us") or {}
     p50, p99, mx = lat.get("p50", float("nan")), lat.get("p99", float("nan")), lat.get("max", float("nan"))
-    print(f"  {names[mode]:<22}{str(l['received']) + '/' + str(p['sent']):>12}{l['gaps']:>6}{p50:>9.1f}{p99:>9.1f}{mx:>9.1f}"
+    print(f"  {names[mode]:<26}{str(l['received']) + '/' + str(p['sent']):>12}{l['gaps']:>6}{p50:>9.1f}{p99:>9.1f}{mx:>9.1f}"
           f"{p['write_us']['p50']:>14.1f}{'x%.1f' % (p50 / ref50):>11}{'x%.1f' % (p99 / ref99):>11}")
 print()
 print(f"  reference: eProsima's published Fast DDS figures, small samples over UDP loopback on a desktop Xeon:")
