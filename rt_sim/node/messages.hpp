@@ -50,6 +50,9 @@ struct StatePod {
   std::uint16_t contacts = 0;
   std::uint64_t applied_cmd_seq = 0;
   std::int64_t command_age_steps = -1;
+  // Not on the wire (VehicleState): for the run's tracking metrics.
+  std::array<double, 4> q_ref{};
+  std::array<float, 3> u_att{};  // delta_a, delta_e, tau_r applied over the step
 };
 
 struct SummaryPod {
@@ -73,6 +76,10 @@ struct LoopStatsPod {
   std::uint64_t commands_received = 0;
   std::uint64_t frames_dropped = 0;
   SummaryPod wakeup_window, wakeup_total, compute_total;
+  // Commands from DDS (HITL, lockstep), each at its first use:
+  SummaryPod command_dds_back;    // rt_sim receive - command send (same host)
+  SummaryPod command_wait;        // first applied (step start) - rt_sim receive
+  SummaryPod frame_to_command;    // command receive - its frame's send: the whole loop out and back
   std::array<std::uint64_t, kCommandAgeBins> command_age_hist{};
   std::uint64_t no_command_steps = 0;
 };

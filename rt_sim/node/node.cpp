@@ -235,6 +235,18 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
 
   std::atomic<bool> done{false};
   std::uint64_t frames_published = 0, states_published = 0, responder_commands = 0;
+  // For the tracking metrics: bounded by the run's length.
+  const auto n_steps = static_cast<size_t>(loop->total_steps());
+  std::vector<double> m_t;
+  std::vector<std::array<double, 4>> m_q, m_qref;
+  std::vector<std::array<double, 3>> m_u;
+  m_t.reserve(n_steps);
+  m_q.reserve(n_steps);
+  m_qref.reserve(n_steps);
+  m_u.reserve(n_steps);
+  const double flight_from = loop->simulator().maneuver().ClimbEndTime();
+  const double flight_to = o.loop.sim.maneuver.landing_time_s;
+  bool touched = false;
 
   // Publisher: everything the loop hands over goes out, in order, until the
   // loop has finished and its queues are empty.
@@ -245,6 +257,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     FramePod f;
     StatePod s;
     LoopStatsPod st;
+    std::array<double, 4> last_q{M_SQRT1_2, 0.0, M_SQRT1_2, 0.0};  // resting on the tail
     for (;;) {
       const bool finishing = done.load(std::memory_order_acquire);
       bool any = false;
@@ -257,6 +270,18 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
         if (state_writer->Write(ToMsg(s))) ++states_published;
         if (truth) WriteTruthRow(truth, s);
         if (o.keep_truth) res.truth.push_back(s);
+        if (m_t.size() < n_steps) {
+          // The state after step seq, against the reference of step seq + 1
+          // would be off by one: use the reference of the frame itself and
+          // the state before the step, as the batch loop does.
+          m_t.push_back(s.sim_time_s - o.loop.sim.dt_s);
+          m_q.push_back(last_q);
+          m_qref.push_back(s.q_ref);
+          m_u.push_back({double(s.u_att[0]), double(s.u_att[1]), double(s.u_att[2])});
+        }
+        last_q = s.q;
+        const double t_step = s.sim_time_s - o.loop.sim.dt_s;
+        if (t_step >= flight_from && t_step <= flight_to && s.contacts > 0) touched = true;
       }
       while (loop->stats_out().Pop(&st)) {
         any = true;
@@ -363,6 +388,12 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   command_reader->Wake();
   if (truth) std::fclose(truth);
   pthread_setaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
+  const ManeuverParams& man = o.loop.sim.maneuver;
+  if (!m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9) {
+    res.metrics = ComputeMetrics(m_t, m_q, m_qref, m_u, man.metric_start_s, man.metric_end_s);
+    res.metrics_valid = true;
+  }
+  res.touched_ground_in_flight = touched;
   res.frames_published = frames_published;
   res.states_published = states_published;
   res.responder_commands = responder_commands;
@@ -417,7 +448,24 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
     if (s.command_age_hist[static_cast<size_t>(i)] == 0) continue;
     os << "  " << i << (i == kCommandAgeBins - 1 ? "+" : "") << ": " << s.command_age_hist[static_cast<size_t>(i)];
   }
-  os << "\n  published: frames " << r.frames_published << ", ground truth " << r.states_published;
+  os << "\n";
+  if (o.loop.mode != Mode::kSil) {
+    os << SummaryLine("command DDS hop back (command send -> rt_sim receive)", s.command_dds_back);
+    os << SummaryLine("command wait (rt_sim receive -> applied at a step)  ", s.command_wait);
+    os << SummaryLine("frame to command (frame send -> command receive)    ", s.frame_to_command);
+  }
+  if (r.metrics_valid) {
+    const TrackingMetrics& m = r.metrics;
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "  tracking (%.0f-%.0f s): RMS_q %.4f %.4f %.4f mean %.4f; mu %.4f %.4f %.4f mean %.4f; "
+                  "ground contact in flight: %s\n",
+                  o.loop.sim.maneuver.metric_start_s, o.loop.sim.maneuver.metric_end_s, m.rms_q[0], m.rms_q[1],
+                  m.rms_q[2], m.rms_q_mean, m.mu[0], m.mu[1], m.mu[2], m.mu_mean,
+                  r.touched_ground_in_flight ? "YES" : "no");
+    os << b;
+  }
+  os << "  published: frames " << r.frames_published << ", ground truth " << r.states_published;
   if (o.responder) os << ", responder commands " << r.responder_commands;
   os << "\n";
   return os.str();
@@ -434,7 +482,17 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"cpu_dma_latency_us\": " << r.cpu_dma_latency_us << ",\n  \"realtime_note\": " << rt::JsonQuote(r.grant.note)
      << ",\n  \"config_hash\": " << rt::JsonQuote(o.config_hash)
      << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << SummaryJson(s.wakeup_total)
-     << ",\n  \"compute_time\": " << SummaryJson(s.compute_total) << ",\n  \"overruns\": " << s.overruns
+     << ",\n  \"compute_time\": " << SummaryJson(s.compute_total)
+     << ",\n  \"command_dds_back\": " << SummaryJson(s.command_dds_back)
+     << ",\n  \"command_wait\": " << SummaryJson(s.command_wait)
+     << ",\n  \"frame_to_command\": " << SummaryJson(s.frame_to_command);
+  if (r.metrics_valid) {
+    os << ",\n  \"tracking\": {\"rms_q\": [" << r.metrics.rms_q[0] << ", " << r.metrics.rms_q[1] << ", "
+       << r.metrics.rms_q[2] << "], \"rms_q_mean\": " << r.metrics.rms_q_mean << ", \"mu\": [" << r.metrics.mu[0]
+       << ", " << r.metrics.mu[1] << ", " << r.metrics.mu[2] << "], \"mu_mean\": " << r.metrics.mu_mean
+       << ", \"ground_contact_in_flight\": " << (r.touched_ground_in_flight ? "true" : "false") << "}";
+  }
+  os << ",\n  \"overruns\": " << s.overruns
      << ",\n  \"missed_deadlines\": " << s.missed_deadlines << ",\n  \"lockstep_timeouts\": " << s.command_timeouts
      << ",\n  \"frames_dropped\": " << s.frames_dropped << ",\n  \"commands_received\": " << s.commands_received
      << ",\n  \"no_command_steps\": " << s.no_command_steps << ",\n  \"command_age_hist\": [";

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rt_loop.hpp"
+#include "xvert/sim/metrics.hpp"
 #include "xvert/dds/participant.hpp"
 #include "xvert/rt/realtime.hpp"
 #include "xvert/rt/run_metadata.hpp"
@@ -50,6 +51,11 @@ struct NodeResult {
   std::uint64_t responder_commands = 0;
   bool interrupted = false;         // stopped by the stop flag (SIGINT/SIGTERM)
   std::vector<StatePod> truth;      // when keep_truth
+  // Tracking metrics (62)-(63) of the flight, from the ground truth, when
+  // the run covered the metric window.
+  bool metrics_valid = false;
+  TrackingMetrics metrics;
+  bool touched_ground_in_flight = false;
 };
 
 // Runs to the end of the maneuver (or max_steps), or until *stop becomes

@@ -130,6 +130,13 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
   // elevons centred until a first command arrives).
   PlantInput u{};
   std::int64_t age = -1;
+  if (have_command_ && cfg_.mode != Mode::kSil && command_.frame_seq != last_measured_seq_) {
+    // A command from DDS, applied for the first time: its path's timing.
+    last_measured_seq_ = command_.frame_seq;
+    command_dds_back_.Record(command_.receive_mono_ns - command_.send_mono_ns);
+    command_wait_.Record(rt::MonotonicNs() - command_.receive_mono_ns);
+    frame_to_command_.Record(command_.receive_mono_ns - command_.frame_send_mono_ns);
+  }
   if (have_command_) {
     u = {command_.delta_right_rad, command_.delta_left_rad, command_.tau_right, command_.tau_left};
     age = k - static_cast<std::int64_t>(command_.frame_seq);
@@ -156,6 +163,8 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
   s.contacts = static_cast<std::uint16_t>(st.forces.contacts);
   s.applied_cmd_seq = have_command_ ? command_.frame_seq : 0;
   s.command_age_steps = age;
+  for (int i = 0; i < 4; ++i) s.q_ref[static_cast<size_t>(i)] = st.ref.q[i];
+  if (have_command_) s.u_att = {command_.delta_a_rad, command_.delta_e_rad, command_.tau_r};
   if (!states_.Push(s)) ++counters_.frames_dropped;
 
   ++steps_;
@@ -177,6 +186,9 @@ LoopStatsPod RtLoop::Snapshot() const {
   p.wakeup_window = ToPod(wakeup_window_.Summary());
   p.wakeup_total = ToPod(wakeup_total_.Summary());
   p.compute_total = ToPod(compute_total_.Summary());
+  p.command_dds_back = ToPod(command_dds_back_.Summary());
+  p.command_wait = ToPod(command_wait_.Summary());
+  p.frame_to_command = ToPod(frame_to_command_.Summary());
   return p;
 }
 

@@ -101,6 +101,10 @@ class RtLoop {
   rt::LatencyHistogram wakeup_window_;
   rt::LatencyHistogram wakeup_total_;
   rt::LatencyHistogram compute_total_;
+  rt::LatencyHistogram command_dds_back_;
+  rt::LatencyHistogram command_wait_;
+  rt::LatencyHistogram frame_to_command_;
+  std::uint64_t last_measured_seq_ = UINT64_MAX;
   LoopStatsPod counters_;  // counts and grant; summaries filled on snapshot
 };
 

@@ -22,3 +22,13 @@ cmp -s "$OUT/a.csv" "$OUT/b.csv" || { echo "FAIL: same seed, different trajector
 if cmp -s "$OUT/a.csv" "$OUT/c.csv"; then echo "FAIL: another seed gave the same trajectory"; exit 1; fi
 echo "PASS: $rows steps bit-identical for seed 5 twice, different for seed 6"
 cat "$OUT/a.txt"
+
+# The whole benchmark maneuver in lockstep through the DDS loop flies exactly
+# the batch closed loop's flight: the same Table 1 row to the last digit.
+"$BUILD/rt_sim/xvert_rt_sim" --mode lockstep --responder --controller INDI --seed 1 \
+  --partition "it_lockstep_full_$$" --lockstep-timeout-ms 5000 --quiet >"$OUT/full.txt"
+dds=$(sed -n 's/^  tracking (5-75 s): RMS_q \([0-9. ]*\) mean \([0-9.]*\); mu \([0-9. ]*\) mean \([0-9.]*\);.*/\1 \2 \3 \4/p' "$OUT/full.txt" | tr -s ' ')
+"$BUILD/rt_sim/xvert_batch" --controllers INDI --seed 1 --no-plots --out "$OUT/batch" >"$OUT/batch.txt"
+batch=$(sed -n 's/^  INDI ours *//p' "$OUT/batch.txt" | tr -s ' ')
+[ -n "$dds" ] && [ "$dds" = "$batch" ] || { echo "FAIL: lockstep over DDS '$dds' differs from batch '$batch'"; exit 1; }
+echo "PASS: lockstep over DDS reproduces the batch flight: $dds"
