@@ -35,6 +35,7 @@ add_library(xvert_rt STATIC
   src/rt/periodic_timer.cpp
   src/rt/realtime.cpp
   src/rt/run_metadata.cpp
+  src/rt/stop_signal.cpp
 )
 target_include_directories(xvert_rt PUBLIC include)
 target_link_libraries(xvert_rt PUBLIC Threads::Threads)

@@ -20,13 +20,6 @@ namespace {
 using xvert::ctrl::ControllerKind;
 namespace sim = xvert::sim;
 
-bool ParseKind(const std::string& s, ControllerKind* k) {
-  if (s == "BNC" || s == "bnc") *k = ControllerKind::kBnc;
-  else if (s == "NDI" || s == "ndi") *k = ControllerKind::kNdi;
-  else if (s == "INDI" || s == "indi") *k = ControllerKind::kIndi;
-  else return false;
-  return true;
-}
 
 void PrintRow(const char* label, const std::array<double, 3>& rms, double rms_mean, const std::array<double, 3>& mu,
               double mu_mean) {
@@ -66,7 +59,7 @@ int main(int argc, char** argv) {
   std::vector<ControllerKind> kinds;
   for (const auto& c : controllers) {
     ControllerKind k;
-    if (!ParseKind(c, &k)) {
+    if (!xvert::ctrl::ParseControllerKind(c.c_str(), &k)) {
       std::fprintf(stderr, "xvert_batch: --controllers: unknown controller '%s' (BNC, NDI, INDI)\n", c.c_str());
       return 2;
     }

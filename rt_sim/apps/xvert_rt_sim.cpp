@@ -7,7 +7,6 @@
 // hold), lockstep (waits, with a timeout, for the command answering each
 // frame: deterministic). SIGINT/SIGTERM end the run cleanly: the report and
 // every log are written, nothing queued is lost.
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -16,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "node.hpp"
+#include "xvert/rt/stop_signal.hpp"
 #include "xvert/sim/experiment.hpp"
 
 namespace {
@@ -24,19 +24,8 @@ namespace sim = xvert::sim;
 namespace node = xvert::sim::node;
 using xvert::ctrl::ControllerKind;
 
-// Set by the signal handler: a lock-free atomic is async-signal-safe.
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
 
-extern "C" void OnSignal(int) { g_stop.store(true, std::memory_order_relaxed); }
 
-bool ParseKind(const std::string& s, ControllerKind* k) {
-  if (s == "BNC" || s == "bnc") *k = ControllerKind::kBnc;
-  else if (s == "NDI" || s == "ndi") *k = ControllerKind::kNdi;
-  else if (s == "INDI" || s == "indi") *k = ControllerKind::kIndi;
-  else return false;
-  return true;
-}
 
 }  // namespace
 
@@ -87,7 +76,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   ControllerKind kind;
-  if (!ParseKind(controller, &kind)) {
+  if (!xvert::ctrl::ParseControllerKind(controller.c_str(), &kind)) {
     std::fprintf(stderr, "xvert_rt_sim: --controller: unknown controller '%s' (BNC, NDI, INDI)\n", controller.c_str());
     return 2;
   }
@@ -130,18 +119,14 @@ int main(int argc, char** argv) {
   o.config_hash = e.config_hash;
   o.report_json_path = report_json;
 
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>& stop = xvert::rt::InstallStopSignalHandlers();
 
   if (!quiet) {
     std::fprintf(stderr, "[rt_sim] mode %s, %s, %.0f Hz, domain %d partition '%s'%s, run id %u\n", mode_name.c_str(),
                  controller.c_str(), loop_rate, o.dds.domain_id, o.dds.partition.c_str(),
                  o.dds.shared_memory ? "" : " (UDP only)", o.loop.run_id);
   }
-  const node::NodeResult r = node::RunNode(o, &g_stop);
+  const node::NodeResult r = node::RunNode(o, &stop);
   if (!r.ok) {
     std::fprintf(stderr, "xvert_rt_sim: %s\n", r.error.c_str());
     return 2;

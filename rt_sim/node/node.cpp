@@ -12,6 +12,7 @@
 
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
+#include "xvert/rt/stop_signal.hpp"
 #include "xvert_msgs.h"
 
 namespace xvert::sim::node {
@@ -113,13 +114,6 @@ CommandPod FromMsg(const msg::ActuatorCommand& m) {
   return p;
 }
 
-void PinThread(int cpu) {
-  if (cpu < 0) return;
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu, &set);
-  pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-}
 
 void WriteTruthHeader(std::FILE* f) {
   std::fputs(
@@ -167,7 +161,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   cpu_set_t original_mask;
   CPU_ZERO(&original_mask);
   pthread_getaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
-  PinThread(o.publisher_cpu);
+  rt::PinCurrentThread(o.publisher_cpu);
 
   std::string err;
   auto participant = dds::Participant::Create(o.dds, &err);
@@ -251,7 +245,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   // Publisher: everything the loop hands over goes out, in order, until the
   // loop has finished and its queues are empty.
   std::thread publisher([&] {
-    PinThread(o.publisher_cpu);
+    rt::PinCurrentThread(o.publisher_cpu);
     auto& signal = loop->publish_signal();
     std::uint32_t seen = signal.load(std::memory_order_acquire);
     FramePod f;
@@ -298,7 +292,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
 
   // Subscriber: commands into the loop's queue.
   std::thread subscriber([&] {
-    PinThread(o.publisher_cpu);
+    rt::PinCurrentThread(o.publisher_cpu);
     msg::ActuatorCommand c;
     while (!done.load(std::memory_order_acquire)) {
       if (!command_reader->WaitTake(&c, milliseconds(20))) continue;
@@ -312,7 +306,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   std::thread responder;
   if (o.responder) {
     responder = std::thread([&] {
-      PinThread(o.publisher_cpu);
+      rt::PinCurrentThread(o.publisher_cpu);
       msg::SensorFrame f;
       msg::ActuatorCommand c;
       bool first = true;

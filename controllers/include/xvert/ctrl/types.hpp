@@ -50,6 +50,22 @@ struct Actuators {
 
 enum class ControllerKind : std::uint8_t { kBnc = 0, kNdi = 1, kIndi = 2 };
 
+// "BNC", "NDI", "INDI" (or lower case); false for anything else.
+inline bool ParseControllerKind(const char* s, ControllerKind* k) {
+  auto eq = [](const char* a, const char* upper) {
+    for (; *a && *upper; ++a, ++upper) {
+      const char c = (*a >= 'a' && *a <= 'z') ? static_cast<char>(*a - 'a' + 'A') : *a;
+      if (c != *upper) return false;
+    }
+    return *a == *upper;
+  };
+  if (eq(s, "BNC")) *k = ControllerKind::kBnc;
+  else if (eq(s, "NDI")) *k = ControllerKind::kNdi;
+  else if (eq(s, "INDI")) *k = ControllerKind::kIndi;
+  else return false;
+  return true;
+}
+
 inline const char* ToString(ControllerKind k) {
   switch (k) {
     case ControllerKind::kBnc: return "BNC";

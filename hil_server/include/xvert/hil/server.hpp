@@ -1,0 +1,75 @@
+// The HIL server: the bridge between the simulator's DDS topics and the
+// flight controller's UDP link, timing every exchange.
+//
+//   downlink thread  SensorFrame (DDS) -> Downlink datagram -> FC
+//   uplink thread    FC -> Uplink datagram -> ActuatorCommand + FcTelemetry
+//                    (DDS); the LinkMonitor classifies each reply; frames
+//                    without a reply get the missing-reply policy; link
+//                    statistics go out once a second
+//   log thread       one CSV row per exchange (latency log)
+//
+// Bad input (a datagram that does not decode, from another address, of the
+// wrong size, from another run) is dropped, counted by reason and named in a
+// log line; it never reaches the simulator and never stops the loop.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "xvert/dds/participant.hpp"
+#include "xvert/hil/link_monitor.hpp"
+#include "xvert/link/protocol.hpp"
+#include "xvert/link/udp_transport.hpp"
+#include "xvert/rt/latency_histogram.hpp"
+
+namespace xvert::hil {
+
+// What the server sends the simulator for a frame whose reply is lost.
+enum class MissingPolicy : std::uint8_t {
+  kHold,   // nothing: the simulator holds the last command (zero-order hold)
+  kHover,  // elevons centred, both throttles at the hover trim
+  kCut     // elevons centred, throttle cut
+};
+const char* ToString(MissingPolicy p);
+bool ParsePolicy(const std::string& s, MissingPolicy* p);
+
+struct ServerOptions {
+  dds::DdsConfig dds;
+  link::UdpConfig udp;             // local bind and the FC's address
+  LinkMonitorConfig monitor;
+  MissingPolicy policy = MissingPolicy::kHold;
+  float hover_tau = 0.8316f;       // tau_t0 of the trim, for kHover
+  std::string latency_log_path;    // CSV, one row per exchange; empty: none
+  std::string report_json_path;
+  double duration_s = 0.0;         // 0: until stopped
+  double stats_period_s = 1.0;
+  int cpu = -1;                    // pin the server's threads
+  bool progress = true;
+};
+
+struct ServerResult {
+  bool ok = false;
+  std::string error;
+  LinkCounters link;
+  double jitter_ns = 0.0;
+  rt::LatencySummary rtt, fc_time, network, dds_hop_out;
+  std::array<std::uint64_t, 10> decode_errors{};  // indexed by link::DecodeError
+  std::uint64_t rejected_source = 0;
+  std::uint64_t oversized = 0;
+  std::uint64_t other_run = 0;        // replies for another simulator run
+  std::uint64_t failsafe_commands = 0;
+  std::uint64_t commands_published = 0;
+  std::uint64_t send_failed = 0;
+  std::uint64_t runs = 0;             // simulator runs seen (run_id changes)
+  std::uint64_t log_rows = 0;
+  double cpu_seconds = 0.0;           // process CPU time over the run
+  double wall_seconds = 0.0;
+};
+
+ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop);
+std::string FormatServerReport(const ServerOptions& o, const ServerResult& r);
+std::string ServerReportJson(const ServerOptions& o, const ServerResult& r);
+
+}  // namespace xvert::hil

@@ -1,0 +1,462 @@
+#include "xvert/hil/server.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cinttypes>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "xvert/msg/topics.hpp"
+#include "xvert/rt/clock.hpp"
+#include "xvert/rt/stop_signal.hpp"
+#include "xvert/rt/run_metadata.hpp"
+#include "xvert/rt/spsc_queue.hpp"
+#include "xvert_msgs.h"
+
+namespace xvert::hil {
+
+const char* ToString(MissingPolicy p) {
+  switch (p) {
+    case MissingPolicy::kHold: return "hold";
+    case MissingPolicy::kHover: return "hover";
+    case MissingPolicy::kCut: return "cut";
+  }
+  return "?";
+}
+
+bool ParsePolicy(const std::string& s, MissingPolicy* p) {
+  if (s == "hold") *p = MissingPolicy::kHold;
+  else if (s == "hover") *p = MissingPolicy::kHover;
+  else if (s == "cut") *p = MissingPolicy::kCut;
+  else return false;
+  return true;
+}
+
+namespace {
+
+using std::chrono::milliseconds;
+
+// Downlink thread -> uplink thread: a frame about to go out.
+struct SentRecord {
+  std::uint32_t run_id;
+  std::uint32_t seq;
+  std::int64_t send_ns;        // server clock, also on the wire
+  std::int64_t frame_mono_ns;  // the simulator's send time of the frame
+};
+
+// Uplink thread -> log thread: one exchange.
+struct LogRecord {
+  std::uint32_t run_id;
+  std::uint32_t seq;
+  std::int64_t send_ns;
+  std::int64_t rx_ns;  // 0 when lost
+  std::int64_t rtt_ns;
+  std::int64_t fc_ns;
+  std::int64_t network_ns;
+  std::uint32_t boot_id;
+  std::uint8_t cls;    // ReplyClass, or kLostClass
+  bool out_of_order;
+  bool kernel_timestamp;
+};
+constexpr std::uint8_t kLostClass = 0xff;
+
+
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+msg::LatencySummary ToMsg(const rt::LatencySummary& s) {
+  msg::LatencySummary m;
+  m.count(s.count);
+  m.min_ns(s.min_ns);
+  m.p50_ns(s.p50_ns);
+  m.p90_ns(s.p90_ns);
+  m.p99_ns(s.p99_ns);
+  m.p999_ns(s.p999_ns);
+  m.max_ns(s.max_ns);
+  return m;
+}
+
+void Add(LinkCounters& to, const LinkCounters& c) {
+  to.frames_sent += c.frames_sent;
+  to.on_time += c.on_time;
+  to.late += c.late;
+  to.lost += c.lost;
+  to.duplicate += c.duplicate;
+  to.out_of_order += c.out_of_order;
+  to.after_loss += c.after_loss;
+  to.unknown += c.unknown;
+  to.reboots += c.reboots;
+  to.outstanding += c.outstanding;
+}
+
+// Log lines for bad input: the first few of each reason, then one in 1000,
+// so that a flood cannot flood the log.
+bool ShouldLog(std::uint64_t count) { return count <= 5 || count % 1000 == 0; }
+
+}  // namespace
+
+ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
+  ServerResult res;
+  const std::int64_t t_start = rt::MonotonicNs();
+  const double cpu_start = CpuSeconds();
+  rt::PinCurrentThread(o.cpu);  // every thread created from here on inherits it
+
+  std::string err;
+  auto transport = link::UdpTransport::Open(o.udp, &err);
+  if (!transport) {
+    res.error = "FC link: " + err;
+    return res;
+  }
+  auto participant = dds::Participant::Create(o.dds, &err);
+  if (!participant) {
+    res.error = "DDS participant: " + err;
+    return res;
+  }
+  auto frames = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err);
+  auto commands =
+      frames ? participant->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, &err)
+             : nullptr;
+  auto telemetry =
+      commands ? participant->MakeWriter<msg::FcTelemetry>(msg::topic::kFcTelemetry, dds::Qos::kPeriodic, &err)
+               : nullptr;
+  auto link_stats =
+      telemetry ? participant->MakeWriter<msg::LinkStats>(msg::topic::kLinkStats, dds::Qos::kStats, &err) : nullptr;
+  if (!link_stats) {
+    res.error = "DDS endpoints: " + err;
+    return res;
+  }
+  std::FILE* log = nullptr;
+  if (!o.latency_log_path.empty()) {
+    log = std::fopen(o.latency_log_path.c_str(), "w");
+    if (!log) {
+      res.error = o.latency_log_path + ": cannot open for writing";
+      return res;
+    }
+    std::fputs("run_id,seq,send_ns,rx_ns,rtt_ns,fc_ns,network_ns,class,out_of_order,boot_id,kernel_timestamp\n", log);
+  }
+
+  auto sent_q = std::make_unique<rt::SpscQueue<SentRecord, 8192>>();
+  auto log_q = std::make_unique<rt::SpscQueue<LogRecord, 16384>>();
+  std::atomic<bool> done{false};
+  auto should_stop = [&] {
+    if (stop && stop->load(std::memory_order_relaxed)) return true;
+    return o.duration_s > 0.0 && double(rt::MonotonicNs() - t_start) * 1e-9 >= o.duration_s;
+  };
+
+  // Downlink: every frame out to the FC.
+  rt::LatencyHistogram dds_hop_out;
+  std::uint64_t sent_dropped = 0;
+  std::thread downlink([&] {
+    msg::SensorFrame f;
+    std::array<std::uint8_t, link::kDownlinkSize> buf{};
+    while (!done.load(std::memory_order_acquire)) {
+      if (!frames->WaitTake(&f, milliseconds(20))) continue;
+      const std::int64_t now = rt::MonotonicNs();
+      dds_hop_out.Record(now - static_cast<std::int64_t>(f.send_mono_ns()));
+      link::Downlink d{};
+      d.flags = f.sonar_timeout() ? 1u : 0u;
+      d.run_id = f.run_id();
+      d.seq = static_cast<std::uint32_t>(f.seq());
+      for (int i = 0; i < 3; ++i) {
+        d.acc_mps2[i] = f.acc_mps2()[static_cast<size_t>(i)];
+        d.gyr_radps[i] = f.gyr_radps()[static_cast<size_t>(i)];
+        d.w_ref_radps[i] = f.w_ref_radps()[static_cast<size_t>(i)];
+      }
+      d.sonar_m = f.sonar_m();
+      d.u_ref_mps = f.u_ref_mps();
+      d.pd_ref_m = f.pd_ref_m();
+      for (int i = 0; i < 4; ++i) d.q_ref[i] = f.q_ref()[static_cast<size_t>(i)];
+      d.send_time_ns = static_cast<std::uint64_t>(rt::MonotonicNs());
+      const std::size_t n = link::EncodeDownlink(d, buf.data(), buf.size());
+      // Announce the frame before it goes out, so that its reply can never
+      // be seen before the frame is.
+      if (!sent_q->Push({d.run_id, d.seq, static_cast<std::int64_t>(d.send_time_ns),
+                         static_cast<std::int64_t>(f.send_mono_ns())})) {
+        ++sent_dropped;
+        continue;
+      }
+      transport->Send(buf.data(), n);
+    }
+  });
+
+  // Log writer.
+  std::uint64_t log_rows = 0;
+  std::thread logger([&] {
+    LogRecord r;
+    for (;;) {
+      const bool finishing = done.load(std::memory_order_acquire);
+      bool any = false;
+      while (log_q->Pop(&r)) {
+        any = true;
+        if (!log) continue;
+        const char* cls = r.cls == kLostClass ? "lost" : ToString(static_cast<ReplyClass>(r.cls));
+        std::fprintf(log, "%u,%u,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%d,%u,%d\n", r.run_id,
+                     r.seq, r.send_ns, r.rx_ns, r.rtt_ns, r.fc_ns, r.network_ns, cls, r.out_of_order ? 1 : 0,
+                     r.boot_id, r.kernel_timestamp ? 1 : 0);
+        ++log_rows;
+      }
+      if (finishing && !any) break;
+      if (!any) std::this_thread::sleep_for(milliseconds(20));
+    }
+  });
+
+  // Uplink: replies, classification, commands, statistics. This thread owns
+  // the monitor.
+  auto monitor = std::make_unique<LinkMonitor>(o.monitor);
+  LinkCounters previous_runs{};
+  rt::LatencyHistogram rtt_all, fc_all, network_all, rtt_window;
+  std::uint32_t run_id = 0;
+  bool have_run = false;
+  std::array<std::int64_t, LinkMonitor::kWindow> frame_mono{};
+  std::array<std::uint32_t, LinkMonitor::kWindow> frame_mono_seq{};
+  auto publish_command = [&](std::uint32_t rid, std::uint32_t seq, msg::CommandSource src, float dr, float dl,
+                             float tr, float tl) {
+    msg::ActuatorCommand c;
+    c.run_id(rid);
+    c.frame_seq(seq);
+    const size_t slot = seq % LinkMonitor::kWindow;
+    c.frame_send_mono_ns(frame_mono_seq[slot] == seq ? static_cast<std::uint64_t>(frame_mono[slot]) : 0);
+    c.source(src);
+    c.delta_right_rad(dr);
+    c.delta_left_rad(dl);
+    c.tau_right(tr);
+    c.tau_left(tl);
+    c.delta_a_rad(0.5f * (dr - dl));
+    c.delta_e_rad(0.5f * (dr + dl));
+    c.tau_r(0.5f * (tr - tl));
+    c.tau_t(0.5f * (tr + tl));
+    c.send_mono_ns(static_cast<std::uint64_t>(rt::MonotonicNs()));
+    if (commands->Write(c)) ++res.commands_published;
+  };
+  auto drain_sent = [&] {
+    SentRecord s;
+    while (sent_q->Pop(&s)) {
+      if (!have_run || s.run_id != run_id) {
+        // A new simulator run: start its statistics afresh.
+        if (have_run) {
+          Add(previous_runs, monitor->counters());
+          std::fprintf(stderr, "[hil] new simulator run %u (previous %u)\n", s.run_id, run_id);
+        }
+        monitor = std::make_unique<LinkMonitor>(o.monitor);
+        run_id = s.run_id;
+        have_run = true;
+        ++res.runs;
+      }
+      monitor->OnSent(s.seq, s.send_ns);
+      frame_mono[s.seq % LinkMonitor::kWindow] = s.frame_mono_ns;
+      frame_mono_seq[s.seq % LinkMonitor::kWindow] = s.seq;
+    }
+  };
+  auto publish_stats = [&] {
+    const LinkCounters& c = monitor->counters();
+    msg::LinkStats m;
+    m.run_id(run_id);
+    m.frames_sent(previous_runs.frames_sent + c.frames_sent);
+    m.replies_on_time(previous_runs.on_time + c.on_time);
+    m.replies_late(previous_runs.late + c.late);
+    m.replies_lost(previous_runs.lost + c.lost);
+    m.replies_duplicate(previous_runs.duplicate + c.duplicate);
+    m.replies_out_of_order(previous_runs.out_of_order + c.out_of_order);
+    std::uint64_t rejected = res.rejected_source + res.oversized + res.other_run;
+    for (auto e : res.decode_errors) rejected += e;
+    m.rejected_packets(rejected);
+    m.fc_reboots(previous_runs.reboots + c.reboots);
+    m.jitter_ns(monitor->jitter_ns());
+    rt::LatencyHistogram rtt_total = rtt_all;
+    rtt_total.Merge(monitor->rtt());
+    rt::LatencyHistogram fc_total = fc_all;
+    fc_total.Merge(monitor->fc_time());
+    rt::LatencyHistogram net_total = network_all;
+    net_total.Merge(monitor->network());
+    m.rtt_window(ToMsg(rtt_window.Summary()));
+    m.rtt_total(ToMsg(rtt_total.Summary()));
+    m.fc_proc_total(ToMsg(fc_total.Summary()));
+    m.network_total(ToMsg(net_total.Summary()));
+    link_stats->Write(m);
+    if (o.progress) {
+      const rt::LatencySummary w = rtt_window.Summary();
+      std::fprintf(stderr,
+                   "[hil] frames %" PRIu64 "  on time %" PRIu64 "  late %" PRIu64 "  lost %" PRIu64 "  dup %" PRIu64
+                   "  ooo %" PRIu64 "  rejected %" PRIu64 "  reboots %" PRIu64 "  rtt p50 %.0f us p99 %.0f us  jitter %.1f us\n",
+                   m.frames_sent(), m.replies_on_time(), m.replies_late(), m.replies_lost(), m.replies_duplicate(),
+                   m.replies_out_of_order(), rejected, m.fc_reboots(), double(w.p50_ns) * 1e-3,
+                   double(w.p99_ns) * 1e-3, monitor->jitter_ns() * 1e-3);
+    }
+    rtt_window.Reset();
+  };
+
+  std::array<std::uint8_t, 2048> rx{};
+  const auto stats_period_ns = static_cast<std::int64_t>(o.stats_period_s * 1e9);
+  std::int64_t next_stats = rt::MonotonicNs() + stats_period_ns;
+  while (!should_stop()) {
+    transport->WaitReadable(1'000'000);
+    drain_sent();
+    link::UdpTransport::Datagram dg{};
+    while (transport->Receive(rx.data(), rx.size(), &dg)) {
+      drain_sent();
+      if (dg.truncated || dg.len > link::kUplinkSize) {
+        if (ShouldLog(++res.oversized))
+          std::fprintf(stderr, "[hil] rejected datagram: oversized (%zu bytes, expected %zu)\n", dg.len,
+                       link::kUplinkSize);
+        continue;
+      }
+      link::Uplink u{};
+      const link::DecodeError e = link::DecodeUplink(rx.data(), dg.len, &u);
+      if (e != link::DecodeError::kOk) {
+        if (ShouldLog(++res.decode_errors[static_cast<size_t>(e)]))
+          std::fprintf(stderr, "[hil] rejected datagram: %s (%zu bytes)\n", link::ToString(e), dg.len);
+        continue;
+      }
+      if (!have_run || u.run_id != run_id) {
+        if (ShouldLog(++res.other_run))
+          std::fprintf(stderr, "[hil] rejected reply: run id %u is not the current run %u (seq %u)\n", u.run_id,
+                       run_id, u.echo_seq);
+        continue;
+      }
+      const LinkMonitor::Result r = monitor->OnReply(u, dg.rx_mono_ns);
+      if (r.reboot) std::fprintf(stderr, "[hil] flight controller rebooted (boot id %u), resynchronised\n", u.boot_id);
+      if (r.cls == ReplyClass::kUnknown && ShouldLog(monitor->counters().unknown)) {
+        std::fprintf(stderr, "[hil] rejected reply: stale or unknown sequence number %u\n", u.echo_seq);
+      }
+      if (r.first) {
+        rtt_window.Record(r.rtt_ns);
+        publish_command(u.run_id, u.echo_seq, msg::COMMAND_FC, u.delta_right_rad, u.delta_left_rad, u.tau_right,
+                        u.tau_left);
+        msg::FcTelemetry t;
+        t.run_id(u.run_id);
+        t.frame_seq(u.echo_seq);
+        t.boot_id(u.boot_id);
+        t.loop_counter(u.loop_counter);
+        t.fc_proc_ns(u.fc_proc_ns);
+        t.q_est({u.q_est[0], u.q_est[1], u.q_est[2], u.q_est[3]});
+        t.u_est_mps(u.u_est_mps);
+        t.pd_est_m(u.pd_est_m);
+        telemetry->Write(t);
+      }
+      (void)log_q->Push({u.run_id, u.echo_seq, static_cast<std::int64_t>(u.echo_send_time_ns), dg.rx_mono_ns,
+                         r.rtt_ns, r.fc_ns, r.network_ns, u.boot_id, static_cast<std::uint8_t>(r.cls), r.out_of_order,
+                         dg.kernel_timestamp});
+    }
+    const std::int64_t now = rt::MonotonicNs();
+    monitor->Expire(now, [&](std::uint32_t seq) {
+      (void)log_q->Push({run_id, seq, 0, 0, 0, 0, 0, monitor->boot_id(), kLostClass, false, false});
+      if (o.policy == MissingPolicy::kHold) return;
+      ++res.failsafe_commands;
+      const float tau = o.policy == MissingPolicy::kHover ? o.hover_tau : 0.0f;
+      publish_command(run_id, seq, msg::COMMAND_FAILSAFE, 0.0f, 0.0f, tau, tau);
+    });
+    if (now >= next_stats) {
+      next_stats += stats_period_ns;
+      if (have_run) publish_stats();
+    }
+  }
+  done.store(true, std::memory_order_release);
+  frames->Wake();
+  downlink.join();
+  drain_sent();
+  if (have_run) publish_stats();
+  logger.join();
+  if (log) std::fclose(log);
+
+  Add(previous_runs, monitor->counters());
+  res.link = previous_runs;
+  res.jitter_ns = monitor->jitter_ns();
+  rtt_all.Merge(monitor->rtt());
+  fc_all.Merge(monitor->fc_time());
+  network_all.Merge(monitor->network());
+  res.rtt = rtt_all.Summary();
+  res.fc_time = fc_all.Summary();
+  res.network = network_all.Summary();
+  res.dds_hop_out = dds_hop_out.Summary();
+  res.rejected_source = transport->counters().rejected_source;
+  res.send_failed = transport->counters().send_failed + sent_dropped;
+  res.log_rows = log_rows;
+  res.wall_seconds = double(rt::MonotonicNs() - t_start) * 1e-9;
+  res.cpu_seconds = CpuSeconds() - cpu_start;
+  res.ok = true;
+  return res;
+}
+
+namespace {
+
+std::string Line(const char* name, const rt::LatencySummary& s) {
+  char b[256];
+  std::snprintf(b, sizeof b, "  %-44s n %7" PRIu64 "  min %8.1f  p50 %8.1f  p90 %8.1f  p99 %8.1f  p99.9 %8.1f  max %9.1f\n",
+                name, s.count, double(s.min_ns) * 1e-3, double(s.p50_ns) * 1e-3, double(s.p90_ns) * 1e-3,
+                double(s.p99_ns) * 1e-3, double(s.p999_ns) * 1e-3, double(s.max_ns) * 1e-3);
+  return b;
+}
+
+std::string Json(const rt::LatencySummary& s) {
+  std::ostringstream os;
+  os << "{\"count\": " << s.count << ", \"min_ns\": " << s.min_ns << ", \"p50_ns\": " << s.p50_ns
+     << ", \"p90_ns\": " << s.p90_ns << ", \"p99_ns\": " << s.p99_ns << ", \"p999_ns\": " << s.p999_ns
+     << ", \"max_ns\": " << s.max_ns << "}";
+  return os.str();
+}
+
+const char* kDecodeNames[] = {"ok", "too_short", "too_long", "bad_magic", "bad_version", "bad_type",
+                              "bad_checksum", "reserved_not_zero", "non_finite", "out_of_range"};
+
+}  // namespace
+
+std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
+  std::ostringstream os;
+  const LinkCounters& c = r.link;
+  os << "hil_server report: FC " << o.udp.peer_address << ":" << o.udp.peer_port << ", policy for a lost reply: "
+     << ToString(o.policy) << ", late after " << double(o.monitor.late_after_ns) * 1e-6 << " ms, lost after "
+     << double(o.monitor.lost_after_ns) * 1e-6 << " ms, " << r.runs << " simulator run(s)\n";
+  os << "  frames sent " << c.frames_sent << ": replies on time " << c.on_time << ", late " << c.late << ", lost "
+     << c.lost << ", still outstanding " << c.outstanding << "; duplicates " << c.duplicate << ", out of order "
+     << c.out_of_order << ", after loss " << c.after_loss << ", unknown seq " << c.unknown << ", FC reboots "
+     << c.reboots << "\n";
+  os << "  rejected: wrong source " << r.rejected_source << ", oversized " << r.oversized << ", other run "
+     << r.other_run;
+  for (size_t i = 1; i < r.decode_errors.size(); ++i) {
+    if (r.decode_errors[i]) os << ", " << kDecodeNames[i] << " " << r.decode_errors[i];
+  }
+  os << "; failsafe commands " << r.failsafe_commands << ", send failures " << r.send_failed << "\n";
+  os << "  [us]\n";
+  os << Line("DDS hop out (rt_sim send -> server take)", r.dds_hop_out);
+  os << Line("FC link round trip (send -> reply receive)", r.rtt);
+  os << Line("FC processing (its receive -> send)", r.fc_time);
+  os << Line("network (round trip - FC processing)", r.network);
+  char b[160];
+  std::snprintf(b, sizeof b, "  RFC 3550 jitter of the round trip %.1f us; CPU %.2f s over %.1f s (%.2f %% of one core)\n",
+                r.jitter_ns * 1e-3, r.cpu_seconds, r.wall_seconds,
+                r.wall_seconds > 0 ? 100.0 * r.cpu_seconds / r.wall_seconds : 0.0);
+  os << b;
+  if (!o.latency_log_path.empty()) os << "  latency log: " << o.latency_log_path << " (" << r.log_rows << " rows)\n";
+  return os.str();
+}
+
+std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
+  const LinkCounters& c = r.link;
+  std::ostringstream os;
+  os << "{\n  \"policy\": \"" << ToString(o.policy) << "\",\n  \"runs\": " << r.runs
+     << ",\n  \"frames_sent\": " << c.frames_sent << ",\n  \"on_time\": " << c.on_time << ",\n  \"late\": " << c.late
+     << ",\n  \"lost\": " << c.lost << ",\n  \"outstanding\": " << c.outstanding << ",\n  \"duplicate\": " << c.duplicate
+     << ",\n  \"out_of_order\": " << c.out_of_order << ",\n  \"after_loss\": " << c.after_loss
+     << ",\n  \"unknown\": " << c.unknown << ",\n  \"reboots\": " << c.reboots
+     << ",\n  \"rejected_source\": " << r.rejected_source << ",\n  \"oversized\": " << r.oversized
+     << ",\n  \"other_run\": " << r.other_run << ",\n  \"decode_errors\": {";
+  for (size_t i = 1; i < r.decode_errors.size(); ++i)
+    os << (i > 1 ? ", " : "") << "\"" << kDecodeNames[i] << "\": " << r.decode_errors[i];
+  os << "},\n  \"failsafe_commands\": " << r.failsafe_commands << ",\n  \"commands_published\": "
+     << r.commands_published << ",\n  \"send_failed\": " << r.send_failed << ",\n  \"jitter_ns\": " << r.jitter_ns
+     << ",\n  \"dds_hop_out\": " << Json(r.dds_hop_out) << ",\n  \"rtt\": " << Json(r.rtt)
+     << ",\n  \"fc_time\": " << Json(r.fc_time) << ",\n  \"network\": " << Json(r.network)
+     << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
+     << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";
+  return os.str();
+}
+
+}  // namespace xvert::hil
