@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Cross-compiles the portable flight-control library (controllers/src/*.cpp)
-# with the size probe controllers/firmware/size_probe.cpp for the Arduino
+# with the size probe controllers/firmware/size_probe.cpp and the FC-link
+# probe controllers/firmware/link_probe.cpp (the wire protocol,
+# drivers/include/xvert/link/protocol.hpp, around a Step) for the Arduino
 # Nano 33 IoT (ATSAMD21G18A, Cortex-M0+, 256 KB flash with an 8 KB bootloader,
 # 32 KB RAM), links it with controllers/firmware/samd21g18a.ld and prints one
 # line:
@@ -34,7 +36,7 @@ HOST_CXX="${HOST_CXX:-g++}"
 CXXFLAGS=(-mcpu=cortex-m0plus -mthumb -Os -fno-exceptions -fno-rtti -std=c++20
           -ffunction-sections -fdata-sections
           -Wall -Wextra -Wdouble-promotion -Werror
-          -I"$ROOT/controllers/include")
+          -I"$ROOT/controllers/include" -I"$ROOT/drivers/include")
 LDFLAGS=(-mcpu=cortex-m0plus -mthumb -specs=nano.specs -specs=nosys.specs
          -Wl,--gc-sections -nostartfiles -T"$LD_SCRIPT" -Wl,-Map="$OUT/size_probe.map")
 
@@ -45,12 +47,13 @@ for tool in "$CXX" "$SIZE" "$NM" "$OBJCOPY"; do
 done
 [[ -f "$LD_SCRIPT" ]] || die "missing $LD_SCRIPT"
 [[ -f "$FW/size_probe.cpp" ]] || die "missing $FW/size_probe.cpp"
+[[ -f "$FW/link_probe.cpp" ]] || die "missing $FW/link_probe.cpp"
 
 shopt -s nullglob
 SOURCES=("$ROOT"/controllers/src/*.cpp)
 shopt -u nullglob
 (( ${#SOURCES[@]} > 0 )) || die "no sources in controllers/src/"
-SOURCES+=("$FW/size_probe.cpp")
+SOURCES+=("$FW/size_probe.cpp" "$FW/link_probe.cpp")
 
 rm -rf "$OUT"
 mkdir -p "$OUT/obj" "$OUT/log"
@@ -90,7 +93,7 @@ forbidden="$("$NM" "$ELF" | awk '$2 ~ /^[TtWw]$/ && $3 ~ /^(malloc|_malloc_r|fre
 # Host self-check of the probe's parameters.
 if command -v "$HOST_CXX" >/dev/null 2>&1; then
   if ! "$HOST_CXX" -std=c++20 -O1 -fno-exceptions -fno-rtti -Wall -Wextra -Wdouble-promotion -Werror \
-       -I"$ROOT/controllers/include" "${SOURCES[@]}" -o "$OUT/size_probe_host" >"$OUT/log/host.log" 2>&1; then
+       -I"$ROOT/controllers/include" -I"$ROOT/drivers/include" "${SOURCES[@]}" -o "$OUT/size_probe_host" >"$OUT/log/host.log" 2>&1; then
     sed 's/^/  /' "$OUT/log/host.log" >&2
     die "host build of the size probe failed (see above)"
   fi

@@ -1,22 +1,33 @@
 #!/usr/bin/env bash
-# Builds the project (scripts/setup.sh) and runs the batch simulator:
-#   scripts/main.sh [xvert_batch options...]
-# Results go to out/batch/. The build's output goes to stderr so that
-# xvert_batch's stdout is its own.
+# The main job: builds the project (scripts/setup.sh), then
+#   1. prints the hover trim and the control effectiveness beside the paper's,
+#   2. flies the benchmark maneuver in SIL with BNC, NDI and INDI and prints
+#      Table 1 beside the paper's (out/batch: CSV and the figures),
+#   3. runs the whole HITL loop on loopback in real time: xvert_rt_sim,
+#      xvert_hil_server and xvert_fc_emulator, the benchmark maneuver with one
+#      controller, and ends with the latency report and the tracking metrics
+#      (out/hitl: reports, latency log, ground truth).
+#   scripts/main.sh [--controller BNC|NDI|INDI] [--sil-only]
+# The build's output goes to stderr so that stdout is the results.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BIN="$ROOT/build/rt_sim/xvert_batch"
+CONTROLLER=INDI
+SIL_ONLY=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --controller) CONTROLLER=$2; shift 2 ;;
+    --sil-only) SIL_ONLY=1; shift ;;
+    *) echo "main.sh: unknown option '$1' (--controller BNC|NDI|INDI, --sil-only)" >&2; exit 2 ;;
+  esac
+done
 
 bash "$ROOT/scripts/setup.sh" >&2
-
-if [[ ! -x "$BIN" ]]; then
-  echo "[main] error: $BIN does not exist: the xvert_batch target (rt_sim/) has not been written or built yet" >&2
-  exit 1
-fi
-mkdir -p "$ROOT/out/batch"
-# Trim and control effectiveness beside the paper's (3.1-3.2), then the
-# benchmark maneuver with the three controllers (Table 1, Figures 9-10).
+mkdir -p "$ROOT/out/batch" "$ROOT/out/hitl"
 "$ROOT/build/rt_sim/xvert_trim"
 echo
-exec "$BIN" --out "$ROOT/out/batch" "$@"
+"$ROOT/build/rt_sim/xvert_batch" --out "$ROOT/out/batch"
+[ "$SIL_ONLY" -eq 1 ] && exit 0
+echo
+echo "HITL loop on loopback, real time: xvert_rt_sim + xvert_hil_server + xvert_fc_emulator ($CONTROLLER, HITL gains of 4.4.2), 85 s"
+bash "$ROOT/scripts/hitl_loop.sh" --controller "$CONTROLLER" --out "$ROOT/out/hitl"

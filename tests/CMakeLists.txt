@@ -31,9 +31,16 @@ target_compile_definitions(sim_bench PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_
 # 77 reports a skip (with its reason on stdout). Run one at a time: they
 # pace real-time loops on a 2-core machine.
 if(TARGET xvert_rt_sim AND TARGET xvert_listen)
-  foreach(t frames_reach_reader lockstep_deterministic dds_across_netns signal_and_refusal)
+  foreach(t frames_reach_reader lockstep_deterministic dds_across_netns signal_and_refusal
+            hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot)
     add_test(NAME integration.${t}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
   endforeach()
 endif()
+
+# The emulated flight controller against its protocol (a shell test; exit
+# 77 when the binaries are not built).
+add_test(NAME emulator.fc_emulator
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/emulator/fc_emulator_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(emulator.fc_emulator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)

@@ -153,7 +153,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
 
   // Downlink: every frame out to the FC.
   rt::LatencyHistogram dds_hop_out;
-  std::uint64_t sent_dropped = 0;
+  std::uint64_t sent_dropped = 0, sensors_clamped = 0;
   std::thread downlink([&] {
     msg::SensorFrame f;
     std::array<std::uint8_t, link::kDownlinkSize> buf{};
@@ -165,12 +165,23 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       d.flags = f.sonar_timeout() ? 1u : 0u;
       d.run_id = f.run_id();
       d.seq = static_cast<std::uint32_t>(f.seq());
+      // The sensors saturate where the wire format's ranges end (a noisy
+      // sonar just above the ground can read slightly negative; a hard
+      // ground contact can exceed 16 g): clamp as the real sensors would,
+      // and count it, rather than send a frame the FC must reject.
+      bool clamped = false;
+      auto clamp = [&clamped](float v, float lo, float hi) {
+        const float c = v < lo ? lo : (v > hi ? hi : v);
+        clamped = clamped || c != v;
+        return c;
+      };
       for (int i = 0; i < 3; ++i) {
-        d.acc_mps2[i] = f.acc_mps2()[static_cast<size_t>(i)];
-        d.gyr_radps[i] = f.gyr_radps()[static_cast<size_t>(i)];
+        d.acc_mps2[i] = clamp(f.acc_mps2()[static_cast<size_t>(i)], -link::kAccLimitMps2, link::kAccLimitMps2);
+        d.gyr_radps[i] = clamp(f.gyr_radps()[static_cast<size_t>(i)], -link::kGyrLimitRadps, link::kGyrLimitRadps);
         d.w_ref_radps[i] = f.w_ref_radps()[static_cast<size_t>(i)];
       }
-      d.sonar_m = f.sonar_m();
+      d.sonar_m = clamp(f.sonar_m(), link::kSonarMinM, link::kSonarMaxM);
+      if (clamped) ++sensors_clamped;
       d.u_ref_mps = f.u_ref_mps();
       d.pd_ref_m = f.pd_ref_m();
       for (int i = 0; i < 4; ++i) d.q_ref[i] = f.q_ref()[static_cast<size_t>(i)];
@@ -326,8 +337,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       if (r.cls == ReplyClass::kUnknown && ShouldLog(monitor->counters().unknown)) {
         std::fprintf(stderr, "[hil] rejected reply: stale or unknown sequence number %u\n", u.echo_seq);
       }
-      if (r.first) {
-        rtt_window.Record(r.rtt_ns);
+      if (r.first) rtt_window.Record(r.rtt_ns);
+      // Forward the command of a frame's first reply, unless a newer frame
+      // has already been answered (the simulator would ignore it anyway).
+      if (r.first && !r.out_of_order) {
         publish_command(u.run_id, u.echo_seq, msg::COMMAND_FC, u.delta_right_rad, u.delta_left_rad, u.tau_right,
                         u.tau_left);
         msg::FcTelemetry t;
@@ -379,6 +392,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   res.rejected_source = transport->counters().rejected_source;
   res.send_failed = transport->counters().send_failed + sent_dropped;
   res.log_rows = log_rows;
+  res.sensors_clamped = sensors_clamped;
   res.wall_seconds = double(rt::MonotonicNs() - t_start) * 1e-9;
   res.cpu_seconds = CpuSeconds() - cpu_start;
   res.ok = true;
@@ -423,7 +437,8 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   for (size_t i = 1; i < r.decode_errors.size(); ++i) {
     if (r.decode_errors[i]) os << ", " << kDecodeNames[i] << " " << r.decode_errors[i];
   }
-  os << "; failsafe commands " << r.failsafe_commands << ", send failures " << r.send_failed << "\n";
+  os << "; failsafe commands " << r.failsafe_commands << ", send failures " << r.send_failed
+     << ", frames with sensors clamped to the wire ranges " << r.sensors_clamped << "\n";
   os << "  [us]\n";
   os << Line("DDS hop out (rt_sim send -> server take)", r.dds_hop_out);
   os << Line("FC link round trip (send -> reply receive)", r.rtt);

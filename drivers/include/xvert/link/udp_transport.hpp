@@ -27,12 +27,16 @@
 // NIC (which the W5500 rig does not have). The stamp is converted to
 // CLOCK_MONOTONIC by subtracting the offset (CLOCK_REALTIME - CLOCK_MONOTONIC)
 // sampled right after recvmsg, as the midpoint of a MONOTONIC, REALTIME,
-// MONOTONIC read sandwich. Error of the conversion:
+// MONOTONIC read sandwich (the narrowest of up to 4, stopping at one under
+// 1 us). Error of the conversion:
 //   - The kernel derives CLOCK_REALTIME as CLOCK_MONOTONIC + offs_real, and
 //     NTP frequency slewing changes both clocks alike, so as long as
 //     offs_real does not change between the stamp and the read, the
 //     conversion is exact up to the read sandwich: |error| <= half the gap
-//     between the two MONOTONIC reads (two vDSO reads, typically 20-100 ns).
+//     between the two MONOTONIC reads (two vDSO reads: 20-100 ns, unless the
+//     thread is preempted inside the sandwich; on this VM single sandwiches
+//     were seen 5-40 us wide a few times per million, which without the
+//     retry put a stamp up to 16 us before its datagram's send time).
 //   - If CLOCK_REALTIME is stepped (settimeofday, an NTP step, a leap second)
 //     between the stamp and the read, the result is off by the step. Such a
 //     datagram could in principle land after the read; the result is

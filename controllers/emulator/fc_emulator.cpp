@@ -1,0 +1,487 @@
+// xvert_fc_emulator: the flight controller of the HITL rig emulated on
+// Linux. The same portable code as the Nano 33 IoT firmware
+// (xvert::ctrl::FlightController) behind the same FC-link protocol
+// (xvert/link/protocol.hpp, drivers/PROTOCOL.md) over UDP, so that hil_server
+// and rt_sim can run HITL without the board, and so that the board's
+// behaviour on the link (echoes, counters, boot_id, drops) has a reference.
+//
+// Per datagram, as the firmware does (controllers/arduino/xvert_fc/xvert_fc.ino):
+//   1. decode; on any DecodeError drop it, count it by reason, do not reply;
+//   2. on the first valid frame of a new run_id, Reset(q_hover, sonar_m);
+//   3. FlightController::Step(z, y_ref);
+//   4. optionally wait so that receive-to-send mimics the Cortex-M0+ and the
+//      W5500 (--proc-delay-us D, --proc-jitter-us J: D + U[0, J), seeded);
+//   5. fc_proc_ns = now - the datagram's receive timestamp (the kernel's
+//      SO_TIMESTAMPNS stamp unless --user-rx-timestamps), measured just
+//      before encoding and sending;
+//   6. reply to the source of that datagram; loop_counter +1 per reply.
+// boot_id is random and non-zero at start; the first reply after a boot has
+// the estimator_reset flag. --reboot-after N simulates a reboot after every
+// N replies since the last boot (test aid): new boot_id, loop_counter back
+// to 0, estimator and controller Reset, the run forgotten.
+//
+// Threads: one. The receive loop runs on the main thread, optionally as
+// SCHED_FIFO (--fifo PRIO) and pinned (--cpu C). It never allocates after
+// start-up; it writes to stderr only on the first drop of each kind and on a
+// newly rejected source (rare, and off with --quiet). The summary line and
+// the stats JSON are written after the loop ends (--duration, SIGINT or
+// SIGTERM).
+#include <arpa/inet.h>
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
+#include <array>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/link/protocol.hpp"
+#include "xvert/link/udp_transport.hpp"
+#include "xvert/rt/clock.hpp"
+#include "xvert/rt/latency_histogram.hpp"
+#include "xvert/rt/realtime.hpp"
+#include "xvert/sim/experiment.hpp"
+
+namespace {
+
+namespace ctrl = xvert::ctrl;
+namespace link = xvert::link;
+namespace rt = xvert::rt;
+namespace sim = xvert::sim;
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnSignal(int) { g_stop = 1; }
+
+constexpr ctrl::Quatf kHover{0.70710678f, 0.0f, 0.70710678f, 0.0f};
+// Sleep until this long before the processing deadline, then spin: a timer
+// wake-up is late by tens of microseconds (DESIGN.md), a spin is not.
+constexpr std::int64_t kSpinNs = 200'000;
+// How long one wait for a datagram lasts before the stop flag and the
+// duration are looked at again.
+constexpr std::int64_t kPollNs = 50'000'000;
+constexpr std::size_t kRxCapacity = 2048;
+
+bool ParseKind(const std::string& s, ctrl::ControllerKind* k) {
+  if (s == "BNC" || s == "bnc") *k = ctrl::ControllerKind::kBnc;
+  else if (s == "NDI" || s == "ndi") *k = ctrl::ControllerKind::kNdi;
+  else if (s == "INDI" || s == "indi") *k = ctrl::ControllerKind::kIndi;
+  else return false;
+  return true;
+}
+
+// Counter label of a DecodeError: its ToString with spaces and dashes as
+// underscores ("too short" -> "too_short"), so labels follow the codec.
+std::string ReasonKey(link::DecodeError e) {
+  std::string s = link::ToString(e);
+  for (char& c : s) {
+    if (c == ' ' || c == '-') c = '_';
+  }
+  return s;
+}
+
+std::string FormatSource(const sockaddr_in& a) {
+  const std::uint32_t ip = ntohl(a.sin_addr.s_addr);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%u.%u.%u.%u:%u", ip >> 24, (ip >> 16) & 0xFFu, (ip >> 8) & 0xFFu, ip & 0xFFu,
+                static_cast<unsigned>(ntohs(a.sin_port)));
+  return buf;
+}
+
+// The emulated board: the flight controller, its boot identity and its
+// counters. Step() is real-time safe (no allocation, no system call other
+// than clock reads, the optional sleep and the send).
+class EmulatedFc {
+ public:
+  struct Options {
+    std::int64_t proc_delay_ns = 0;
+    std::int64_t proc_jitter_ns = 0;
+    std::uint64_t seed = 1;
+    std::uint64_t reboot_after = 0;  // 0: never
+    std::int64_t reboot_downtime_ns = 0;  // after a reboot, deaf for this long (a real board boots)
+    bool quiet = false;
+  };
+
+  struct Stats {
+    std::uint64_t datagrams = 0;  // from the accepted source, malformed ones included
+    std::uint64_t valid = 0;
+    std::uint64_t replies = 0;
+    std::uint64_t send_failed = 0;
+    std::uint64_t run_resets = 0;  // Reset() on a new run_id
+    std::uint64_t boots = 1;
+    std::uint64_t dropped_booting = 0;  // datagrams that arrived during a reboot's downtime
+    std::array<std::uint64_t, link::kDecodeErrorCount> drops{};  // by DecodeError (kOk unused)
+    rt::LatencyHistogram proc_ns;
+    std::uint64_t drops_total() const {
+      std::uint64_t n = 0;
+      for (std::uint64_t d : drops) n += d;
+      return n;
+    }
+  };
+
+  EmulatedFc(const ctrl::FlightControllerParams& p, const Options& o) : opt_(o), jitter_rng_(o.seed) {
+    config_error_ = fc_.Configure(p);
+    Boot();
+  }
+
+  const char* config_error() const { return config_error_; }
+  std::uint32_t boot_id() const { return boot_id_; }
+  std::uint32_t first_boot_id() const { return first_boot_id_; }
+  const Stats& stats() const { return stats_; }
+
+  // One received datagram: decode, step, wait, reply. Real-time safe.
+  void Handle(link::UdpTransport& udp, const std::uint8_t* buf, const link::UdpTransport::Datagram& dg) {
+    ++stats_.datagrams;
+    if (dg.rx_mono_ns < booting_until_ns_) {
+      ++stats_.dropped_booting;  // the board is still booting: nobody listens
+      return;
+    }
+    link::Downlink d;
+    const link::DecodeError e = dg.truncated ? link::DecodeError::kTooLong : link::DecodeDownlink(buf, dg.len, &d);
+    if (e != link::DecodeError::kOk) {
+      Drop(e, dg);
+      return;
+    }
+    ++stats_.valid;
+
+    if (!have_run_ || d.run_id != run_id_) {
+      fc_.Reset(kHover, d.sonar_m);
+      run_id_ = d.run_id;
+      have_run_ = true;
+      ++stats_.run_resets;
+    }
+
+    ctrl::Sensors z;
+    z.acc_mps2 = {d.acc_mps2[0], d.acc_mps2[1], d.acc_mps2[2]};
+    z.gyr_radps = {d.gyr_radps[0], d.gyr_radps[1], d.gyr_radps[2]};
+    z.sonar_m = d.sonar_m;  // the timeout value when the sonar got no echo, as the HC-SR04 reports
+    ctrl::Reference r;
+    r.u_mps = d.u_ref_mps;
+    r.w_radps = {d.w_ref_radps[0], d.w_ref_radps[1], d.w_ref_radps[2]};
+    r.pd_m = d.pd_ref_m;
+    r.q = {d.q_ref[0], d.q_ref[1], d.q_ref[2], d.q_ref[3]};
+    const ctrl::FlightControllerOutput out = fc_.Step(z, r);
+
+    link::Uplink u;
+    u.flags = static_cast<std::uint16_t>((out.ground_idle ? link::kUplinkFlagGroundIdle : 0u) |
+                                         (fresh_boot_ ? link::kUplinkFlagEstimatorReset : 0u));
+    u.run_id = d.run_id;
+    u.echo_seq = d.seq;
+    u.echo_send_time_ns = d.send_time_ns;
+    u.loop_counter = loop_counter_;
+    u.boot_id = boot_id_;
+    u.delta_right_rad = out.actuators.delta_right_rad;
+    u.delta_left_rad = out.actuators.delta_left_rad;
+    u.tau_right = out.actuators.tau_right;
+    u.tau_left = out.actuators.tau_left;
+    u.q_est[0] = out.estimate.q.w;
+    u.q_est[1] = out.estimate.q.x;
+    u.q_est[2] = out.estimate.q.y;
+    u.q_est[3] = out.estimate.q.z;
+    u.u_est_mps = out.estimate.u_mps;
+    u.pd_est_m = out.estimate.pd_m;
+
+    if (opt_.proc_delay_ns > 0 || opt_.proc_jitter_ns > 0) WaitUntil(dg.rx_mono_ns + ProcessingTarget());
+    const std::int64_t proc = rt::MonotonicNs() - dg.rx_mono_ns;
+    u.fc_proc_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(proc, 1, 0xFFFFFFFF));
+    std::uint8_t tx[link::kUplinkSize];
+    const std::size_t n = link::EncodeUplink(u, tx, sizeof tx);
+    ++loop_counter_;
+    fresh_boot_ = false;
+    if (udp.SendTo(dg.source, tx, n)) {
+      ++stats_.replies;
+      ++replies_since_boot_;
+      stats_.proc_ns.Record(proc);
+    } else {
+      ++stats_.send_failed;
+    }
+    if (opt_.reboot_after > 0 && replies_since_boot_ >= opt_.reboot_after) {
+      Boot();
+      ++stats_.boots;
+      booting_until_ns_ = rt::MonotonicNs() + opt_.reboot_downtime_ns;
+    }
+  }
+
+ private:
+  // Power-on: a new random boot_id (never 0, never the previous one), the
+  // loop counter at 0, the estimators and laws at rest, no run known.
+  void Boot() {
+    std::uint32_t id = 0;
+    while (id == 0 || id == boot_id_) id = static_cast<std::uint32_t>(entropy_()) ^ static_cast<std::uint32_t>(rt::MonotonicNs());
+    boot_id_ = id;
+    if (first_boot_id_ == 0) first_boot_id_ = id;
+    loop_counter_ = 0;
+    replies_since_boot_ = 0;
+    fc_.Reset(kHover, 0.0f);
+    have_run_ = false;
+    fresh_boot_ = true;
+  }
+
+  std::int64_t ProcessingTarget() {
+    std::int64_t t = opt_.proc_delay_ns;
+    if (opt_.proc_jitter_ns > 0) {
+      std::uniform_int_distribution<std::int64_t> jitter(0, opt_.proc_jitter_ns - 1);
+      t += jitter(jitter_rng_);
+    }
+    return t;
+  }
+
+  static void WaitUntil(std::int64_t deadline_ns) {
+    if (deadline_ns - rt::MonotonicNs() > kSpinNs) rt::SleepUntilNs(deadline_ns - kSpinNs);
+    while (rt::MonotonicNs() < deadline_ns) {
+    }
+  }
+
+  void Drop(link::DecodeError e, const link::UdpTransport::Datagram& dg) {
+    const auto i = static_cast<std::size_t>(e);
+    if (stats_.drops[i]++ == 0 && !opt_.quiet) {
+      std::fprintf(stderr, "xvert_fc_emulator: dropped %zu-byte datagram from %s: %s (further ones counted, not printed)\n",
+                   dg.wire_len, FormatSource(dg.source).c_str(), link::ToString(e));
+    }
+  }
+
+  Options opt_;
+  ctrl::FlightController fc_;
+  const char* config_error_ = nullptr;
+  std::mt19937_64 jitter_rng_;
+  std::random_device entropy_;  // the emulator's "hardware random source" for boot_id (opened once, at start-up)
+  std::uint32_t boot_id_ = 0;
+  std::uint32_t first_boot_id_ = 0;
+  std::uint32_t loop_counter_ = 0;
+  std::uint64_t replies_since_boot_ = 0;
+  std::int64_t booting_until_ns_ = 0;
+  bool fresh_boot_ = true;
+  bool have_run_ = false;
+  std::uint32_t run_id_ = 0;
+  Stats stats_;
+};
+
+bool WriteStatsJson(const std::string& path, const std::string& config_json, const EmulatedFc& fc,
+                    const link::UdpTransport::Counters& c, double elapsed_s, bool interrupted) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  const EmulatedFc::Stats& s = fc.stats();
+  const rt::LatencySummary p = s.proc_ns.Summary();
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+  const auto l = [](std::int64_t v) { return static_cast<long long>(v); };
+  std::fprintf(f, "{\n%s", config_json.c_str());
+  std::fprintf(f, "  \"elapsed_s\": %.3f,\n  \"interrupted\": %s,\n", elapsed_s, interrupted ? "true" : "false");
+  std::fprintf(f, "  \"dropped_booting\": %llu,\n", static_cast<unsigned long long>(fc.stats().dropped_booting));
+  std::fprintf(f, "  \"first_boot_id\": %u,\n  \"boot_id\": %u,\n  \"boots\": %llu,\n", fc.first_boot_id(), fc.boot_id(),
+               u(s.boots));
+  std::fprintf(f, "  \"datagrams\": %llu,\n  \"valid\": %llu,\n  \"replies\": %llu,\n  \"send_failed\": %llu,\n",
+               u(s.datagrams), u(s.valid), u(s.replies), u(s.send_failed));
+  std::fprintf(f, "  \"run_resets\": %llu,\n  \"dropped\": %llu,\n  \"drops\": {", u(s.run_resets), u(s.drops_total()));
+  bool first = true;
+  for (std::size_t i = 1; i < link::kDecodeErrorCount; ++i) {
+    std::fprintf(f, "%s\n    \"%s\": %llu", first ? "" : ",", ReasonKey(static_cast<link::DecodeError>(i)).c_str(),
+                 u(s.drops[i]));
+    first = false;
+  }
+  std::fprintf(f, "\n  },\n");
+  std::fprintf(f, "  \"transport\": {\"received\": %llu, \"rejected_source\": %llu, \"truncated\": %llu, "
+               "\"kernel_dropped\": %llu, \"receive_errors\": %llu, \"sent\": %llu, \"send_failed\": %llu},\n",
+               u(c.received), u(c.rejected_source), u(c.truncated), u(c.kernel_dropped), u(c.receive_errors), u(c.sent),
+               u(c.send_failed));
+  std::fprintf(f, "  \"proc_ns\": {\"count\": %llu, \"min\": %lld, \"p50\": %lld, \"p90\": %lld, \"p99\": %lld, "
+               "\"p999\": %lld, \"max\": %lld}\n}\n",
+               u(p.count), l(p.min_ns), l(p.p50_ns), l(p.p90_ns), l(p.p99_ns), l(p.p999_ns), l(p.max_ns));
+  const bool ok = !std::ferror(f);
+  return std::fclose(f) == 0 && ok;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Emulated X-Vert flight controller: the portable FlightController behind the FC-link protocol over UDP"};
+  const std::string root = XVERT_SOURCE_DIR;
+  sim::ExperimentConfig cfg = sim::DefaultExperimentConfig(root);
+  cfg.gains_path = root + "/config/gains/hitl.yaml";
+  std::string bind = "127.0.0.1", server = "127.0.0.1", controller = "INDI", stats_json;
+  std::uint16_t port = link::kDefaultFcPort;
+  std::int64_t proc_delay_us = 0, proc_jitter_us = 0;
+  std::uint64_t seed = 1, reboot_after = 0;
+  double duration_s = 0.0;
+  int fifo = 0, cpu = -1;
+  bool quiet = false, user_rx_timestamps = false;
+  app.add_option("--bind", bind, "local IPv4 address to listen on");
+  app.add_option("--port", port, "local UDP port");
+  app.add_option("--server", server, "the only accepted source address (replies go to each valid downlink's "
+                                     "source); '' accepts any");
+  app.add_option("--controller", controller, "BNC, NDI or INDI");
+  app.add_option("--gains", cfg.gains_path, "gain preset (config/gains/*.yaml; default hitl)");
+  app.add_option("--vehicle", cfg.vehicle_path, "vehicle parameters (Appendix A)");
+  app.add_option("--proc-delay-us", proc_delay_us, "minimum receive-to-send time [us] (0: as fast as possible)")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1'000'000}));
+  app.add_option("--proc-jitter-us", proc_jitter_us, "extra receive-to-send time, uniform in [0, J) [us]")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1'000'000}));
+  app.add_option("--seed", seed, "seed of the processing-time jitter");
+  app.add_option("--reboot-after", reboot_after, "simulate a reboot after every N replies since boot (0: never)");
+  double reboot_downtime_ms = 0.0;
+  app.add_option("--reboot-downtime-ms", reboot_downtime_ms, "after a simulated reboot, ignore frames for this long");
+  app.add_option("--duration", duration_s, "run for S seconds (0: until SIGINT or SIGTERM)")->check(CLI::NonNegativeNumber);
+  app.add_option("--fifo", fifo, "run the loop SCHED_FIFO at this priority, with mlockall (0: SCHED_OTHER)")
+      ->check(CLI::Range(0, 99));
+  app.add_option("--cpu", cpu, "pin the loop to this CPU (-1: not pinned)");
+  app.add_flag("--user-rx-timestamps", user_rx_timestamps,
+               "time from recvmsg's return instead of the kernel's receive stamp");
+  app.add_flag("--quiet", quiet, "no start-up line and no per-drop lines (the summary is still printed)");
+  app.add_option("--stats-json", stats_json, "write the counters and the processing-time percentiles here on exit");
+  CLI11_PARSE(app, argc, argv);
+
+  ctrl::ControllerKind kind;
+  if (!ParseKind(controller, &kind)) {
+    std::fprintf(stderr, "xvert_fc_emulator: --controller: unknown controller '%s' (BNC, NDI, INDI)\n", controller.c_str());
+    return 2;
+  }
+  ctrl::FlightControllerParams params;
+  std::string config_hash;
+  try {
+    const sim::LoadedExperiment e = sim::LoadExperiment(cfg);
+    params = sim::MakeFlightControllerParams(e, kind);
+    config_hash = e.config_hash;
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "xvert_fc_emulator: %s\n", ex.what());
+    return 2;
+  }
+
+  EmulatedFc::Options fo;
+  fo.proc_delay_ns = proc_delay_us * 1000;
+  fo.proc_jitter_ns = proc_jitter_us * 1000;
+  fo.seed = seed;
+  fo.reboot_after = reboot_after;
+  fo.reboot_downtime_ns = static_cast<std::int64_t>(reboot_downtime_ms * 1e6);
+  fo.quiet = quiet;
+  EmulatedFc fc(params, fo);
+  if (fc.config_error() != nullptr) {
+    std::fprintf(stderr, "xvert_fc_emulator: %s: Configure() rejects parameter '%s'\n", cfg.gains_path.c_str(),
+                 fc.config_error());
+    return 2;
+  }
+
+  link::UdpConfig uc;
+  uc.bind_address = bind;
+  uc.bind_port = port;
+  uc.peer_address = server;
+  uc.peer_port = 0;
+  uc.kernel_timestamps = !user_rx_timestamps;
+  std::string err;
+  std::unique_ptr<link::UdpTransport> udp = link::UdpTransport::Open(uc, &err);
+  if (!udp) {
+    std::fprintf(stderr, "xvert_fc_emulator: %s\n", err.c_str());
+    return 2;
+  }
+
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+
+  std::string rt_note;
+  rt::RealtimeGrant grant;
+  if (fifo > 0) {
+    rt::RealtimeRequest req;
+    req.priority = fifo;
+    req.cpu = cpu;
+    grant = rt::EnterRealtime(req);
+    rt_note = grant.note;
+  } else if (cpu >= 0) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0) {
+      grant.pinned = true;
+      grant.cpu = cpu;
+    } else {
+      rt_note = "pinning to CPU " + std::to_string(cpu) + " refused";
+    }
+  }
+  if (!rt_note.empty()) std::fprintf(stderr, "xvert_fc_emulator: %s\n", rt_note.c_str());
+  if (!quiet) {
+    std::printf("xvert_fc_emulator: %s, gains %s (config %s), listening on %s:%u, accepting %s, boot_id 0x%08x, "
+                "proc delay %lld us + jitter [0, %lld) us, %s%s\n",
+                ctrl::ToString(kind), cfg.gains_path.c_str(), config_hash.c_str(), bind.c_str(),
+                static_cast<unsigned>(udp->local_port()), server.empty() ? "any source" : server.c_str(), fc.boot_id(),
+                static_cast<long long>(proc_delay_us), static_cast<long long>(proc_jitter_us),
+                grant.fifo ? ("SCHED_FIFO " + std::to_string(grant.priority)).c_str() : "SCHED_OTHER",
+                grant.pinned ? (", CPU " + std::to_string(grant.cpu)).c_str() : "");
+    std::fflush(stdout);
+  }
+
+  // ---- The loop: real-time safe from here on.
+  const std::int64_t t0 = rt::MonotonicNs();
+  const std::int64_t end = duration_s > 0.0 ? t0 + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
+  std::uint8_t buf[kRxCapacity];
+  link::UdpTransport::Datagram dg;
+  std::uint64_t rejects_seen = 0;
+  while (g_stop == 0) {
+    const std::int64_t now = rt::MonotonicNs();
+    if (now >= end) break;
+    if (!udp->WaitReadable(std::min(kPollNs, end - now))) continue;
+    while (udp->Receive(buf, sizeof buf, &dg)) fc.Handle(*udp, buf, dg);
+    const std::uint64_t rejects = udp->counters().rejected_source;
+    if (rejects != rejects_seen) {
+      if (!quiet && rejects_seen == 0) std::fprintf(stderr, "xvert_fc_emulator: %s\n", udp->last_reject().c_str());
+      rejects_seen = rejects;
+    }
+  }
+  const double elapsed_s = static_cast<double>(rt::MonotonicNs() - t0) * 1e-9;
+  if (grant.fifo) rt::ReturnToNormal();
+
+  // ---- Reporting.
+  const EmulatedFc::Stats& s = fc.stats();
+  const link::UdpTransport::Counters c = udp->counters();
+  std::string drops;
+  for (std::size_t i = 1; i < link::kDecodeErrorCount; ++i) {
+    if (s.drops[i] == 0) continue;
+    drops += (drops.empty() ? "" : ", ") + ReasonKey(static_cast<link::DecodeError>(i)) + " " + std::to_string(s.drops[i]);
+  }
+  const rt::LatencySummary p = s.proc_ns.Summary();
+  std::printf("xvert_fc_emulator: %llu datagrams, %llu valid, %llu replies, %llu dropped%s%s%s, %llu rejected source, "
+              "%llu send failed, proc p50 %.1f us p99 %.1f us max %.1f us, %llu boot(s), %llu run reset(s), %.1f s%s\n",
+              static_cast<unsigned long long>(s.datagrams), static_cast<unsigned long long>(s.valid),
+              static_cast<unsigned long long>(s.replies), static_cast<unsigned long long>(s.drops_total()),
+              drops.empty() ? "" : " (", drops.c_str(), drops.empty() ? "" : ")",
+              static_cast<unsigned long long>(c.rejected_source), static_cast<unsigned long long>(s.send_failed),
+              static_cast<double>(p.p50_ns) * 1e-3, static_cast<double>(p.p99_ns) * 1e-3,
+              static_cast<double>(p.max_ns) * 1e-3, static_cast<unsigned long long>(s.boots),
+              static_cast<unsigned long long>(s.run_resets), elapsed_s, g_stop != 0 ? " (interrupted)" : "");
+  std::fflush(stdout);
+
+  if (!stats_json.empty()) {
+    std::string config = "  \"controller\": " + JsonString(ctrl::ToString(kind)) + ",\n" +
+                         "  \"gains\": " + JsonString(cfg.gains_path) + ",\n" +
+                         "  \"vehicle\": " + JsonString(cfg.vehicle_path) + ",\n" +
+                         "  \"config_hash\": " + JsonString(config_hash) + ",\n" +
+                         "  \"bind\": " + JsonString(bind + ":" + std::to_string(udp->local_port())) + ",\n" +
+                         "  \"server\": " + JsonString(server) + ",\n" +
+                         "  \"kernel_timestamps\": " + (user_rx_timestamps ? "false" : "true") + ",\n" +
+                         "  \"proc_delay_us\": " + std::to_string(proc_delay_us) + ",\n" +
+                         "  \"proc_jitter_us\": " + std::to_string(proc_jitter_us) + ",\n" +
+                         "  \"seed\": " + std::to_string(seed) + ",\n" +
+                         "  \"reboot_after\": " + std::to_string(reboot_after) + ",\n" +
+                         "  \"sched_fifo\": " + (grant.fifo ? "true" : "false") + ",\n" +
+                         "  \"priority\": " + std::to_string(grant.priority) + ",\n" +
+                         "  \"cpu\": " + std::to_string(grant.pinned ? grant.cpu : -1) + ",\n" +
+                         "  \"memory_locked\": " + (grant.memory_locked ? "true" : "false") + ",\n" +
+                         "  \"realtime_note\": " + JsonString(rt_note) + ",\n";
+    if (!WriteStatsJson(stats_json, config, fc, c, elapsed_s, g_stop != 0)) {
+      std::fprintf(stderr, "xvert_fc_emulator: --stats-json '%s': cannot write\n", stats_json.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}

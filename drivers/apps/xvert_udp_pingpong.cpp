@@ -1,0 +1,399 @@
+// xvert_udp_pingpong: the bare UDP round-trip baseline that the HIL server's
+// added latency is compared against (DESIGN.md, "What this machine allows").
+//
+//   xvert_udp_pingpong --server --port P [--bind ADDR] [--cpu C] [--fifo PRIO]
+//       echoes every datagram back to its sender at once, same size, until
+//       SIGINT/SIGTERM (or --count N datagrams echoed).
+//   xvert_udp_pingpong --client --to 127.0.0.1:P [--rate 200] [--size 96]
+//       [--count N] [--warmup W] [--cpu C] [--fifo PRIO] [--dma-latency US]
+//       [--json FILE|-]
+//       sends N datagrams at the rate (absolute CLOCK_MONOTONIC deadlines),
+//       each carrying its sequence number and send time, and measures per
+//       exchange, in microseconds:
+//         rtt_user:   CLOCK_MONOTONIC after Receive returned - before sendto
+//         rtt_kernel: the reply's kernel receive stamp (SO_TIMESTAMPNS,
+//                     converted to CLOCK_MONOTONIC) - before sendto, i.e.
+//                     without the client's own wake-up
+//       and prints count, p50/p90/p99/p99.9/max of both, with the thread
+//       placement (CPU, policy, priority) in force, since placement moves the
+//       result as much as priority does. Exact percentiles (nearest rank over
+//       every sample; the samples are preallocated).
+//
+// A reply not back by the next send deadline counts as lost; one arriving
+// after that counts as late (and is not a sample). --warmup exchanges (20 by
+// default) run first and are not recorded.
+//
+// Exit status: 0; 1 if any reply was lost; 2 on a bad option or set-up error.
+#include <arpa/inet.h>
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/signalfd.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "xvert/link/udp_transport.hpp"
+#include "xvert/rt/clock.hpp"
+#include "xvert/rt/realtime.hpp"
+
+namespace {
+
+using xvert::link::UdpConfig;
+using xvert::link::UdpTransport;
+
+constexpr std::size_t kHeaderBytes = 16;  // u64 seq, i64 send_ns
+constexpr std::size_t kMaxDatagram = 65507;
+
+struct Options {
+  bool server = false;
+  bool client = false;
+  std::uint16_t port = 0;
+  std::string bind = "127.0.0.1";
+  std::string to;
+  double rate_hz = 200;
+  std::size_t size = 96;
+  std::uint64_t count = 1000;
+  std::uint64_t warmup = 20;
+  int cpu = -1;
+  int fifo = 0;
+  int dma_latency_us = -1;
+  std::string json;
+};
+
+// "a.b.c.d:port".
+bool ParseEndpoint(const std::string& text, std::string* address, std::uint16_t* port) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos) return false;
+  *address = text.substr(0, colon);
+  in_addr a{};
+  if (inet_pton(AF_INET, address->c_str(), &a) != 1) return false;
+  char* end = nullptr;
+  const unsigned long p = std::strtoul(text.c_str() + colon + 1, &end, 10);
+  if (*end != '\0' || p == 0 || p > 65535) return false;
+  *port = static_cast<std::uint16_t>(p);
+  return true;
+}
+
+// Thread placement for the calling thread: SCHED_FIFO (with mlockall and
+// pinning) through xvert::rt when fifo > 0, else only pinning if asked.
+std::string ApplyPlacement(int cpu, int fifo) {
+  std::string placement;
+  if (fifo > 0) {
+    xvert::rt::RealtimeRequest request;
+    request.priority = fifo;
+    request.cpu = cpu;
+    const xvert::rt::RealtimeGrant grant = xvert::rt::EnterRealtime(request);
+    placement = grant.fifo ? "SCHED_FIFO " + std::to_string(grant.priority) : "SCHED_OTHER";
+    placement += grant.pinned ? ", cpu " + std::to_string(grant.cpu) : ", unpinned";
+    placement += grant.memory_locked ? ", mlockall" : "";
+    if (!grant.note.empty()) placement += " (" + grant.note + ")";
+    return placement;
+  }
+  placement = "SCHED_OTHER";
+  if (cpu >= 0) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    const int rc = pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+    placement += rc == 0 ? ", cpu " + std::to_string(cpu) : ", unpinned (cpu " + std::to_string(cpu) + " refused)";
+  } else {
+    placement += ", unpinned";
+  }
+  return placement;
+}
+
+// SIGINT/SIGTERM as a readable fd (no global handler state). Their
+// dispositions are reset to default first: a shell starts background jobs
+// with SIGINT ignored, and an ignored signal never reaches a signalfd, so
+// `kill -INT` from a script would otherwise do nothing.
+int BlockStopSignals() {
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  return signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
+}
+
+int RunServer(const Options& o) {
+  UdpConfig config;
+  config.bind_address = o.bind;
+  config.bind_port = o.port;
+  // peer_address empty: an echo server answers anyone on its (loopback) address.
+  std::string error;
+  auto udp = UdpTransport::Open(config, &error);
+  if (!udp) {
+    std::fprintf(stderr, "xvert_udp_pingpong: %s\n", error.c_str());
+    return 2;
+  }
+  const int sfd = BlockStopSignals();
+  const std::string placement = ApplyPlacement(o.cpu, o.fifo);
+  std::printf("xvert_udp_pingpong server: %s:%u, %s\n", o.bind.c_str(), udp->local_port(), placement.c_str());
+  std::fflush(stdout);
+  std::vector<std::uint8_t> buf(kMaxDatagram);
+  std::uint64_t echoed = 0;
+  const std::uint64_t limit = o.count;  // 0: until a signal
+  pollfd fds[2] = {{udp->fd(), POLLIN, 0}, {sfd, POLLIN, 0}};
+  bool stop = false;
+  while (!stop) {
+    if (poll(fds, 2, -1) < 0 && errno != EINTR) break;
+    if (fds[1].revents != 0) break;
+    UdpTransport::Datagram d;
+    while (udp->Receive(buf.data(), buf.size(), &d)) {
+      udp->SendTo(d.source, buf.data(), d.len);
+      if (limit != 0 && ++echoed >= limit) {
+        stop = true;
+        break;
+      }
+    }
+  }
+  const auto c = udp->counters();
+  std::printf("xvert_udp_pingpong server: received %" PRIu64 " sent %" PRIu64 " send_failed %" PRIu64
+              " truncated %" PRIu64 " kernel_dropped %" PRIu64 "\n",
+              c.received, c.sent, c.send_failed, c.truncated, c.kernel_dropped);
+  return 0;
+}
+
+struct Percentiles {
+  std::uint64_t count = 0;
+  double p50_us = 0, p90_us = 0, p99_us = 0, p999_us = 0, max_us = 0, min_us = 0, mean_us = 0;
+};
+
+// Nearest rank over sorted samples.
+Percentiles Summarise(std::vector<std::int64_t>* samples) {
+  Percentiles p;
+  p.count = samples->size();
+  if (samples->empty()) return p;
+  std::sort(samples->begin(), samples->end());
+  auto at = [&](double q) {
+    const auto n = static_cast<double>(samples->size());
+    auto rank = static_cast<std::size_t>(std::ceil(q / 100.0 * n));
+    rank = std::clamp<std::size_t>(rank, 1, samples->size());
+    return static_cast<double>((*samples)[rank - 1]) / 1e3;
+  };
+  p.p50_us = at(50);
+  p.p90_us = at(90);
+  p.p99_us = at(99);
+  p.p999_us = at(99.9);
+  p.max_us = static_cast<double>(samples->back()) / 1e3;
+  p.min_us = static_cast<double>(samples->front()) / 1e3;
+  double sum = 0;
+  for (std::int64_t v : *samples) sum += static_cast<double>(v);
+  p.mean_us = sum / static_cast<double>(samples->size()) / 1e3;
+  return p;
+}
+
+std::string PercentilesJson(const Percentiles& p) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "{\"count\": %" PRIu64
+                ", \"min\": %.3f, \"mean\": %.3f, \"p50\": %.3f, \"p90\": %.3f, \"p99\": %.3f, \"p99_9\": %.3f, "
+                "\"max\": %.3f}",
+                p.count, p.min_us, p.mean_us, p.p50_us, p.p90_us, p.p99_us, p.p999_us, p.max_us);
+  return buf;
+}
+
+std::string JsonEscape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    if (static_cast<unsigned char>(ch) < 0x20) continue;
+    out += ch;
+  }
+  return out;
+}
+
+void PrintLine(const char* name, const Percentiles& p) {
+  std::printf("%-11s n %" PRIu64 "  p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  (min %.1f, mean %.1f) us\n",
+              name, p.count, p.p50_us, p.p90_us, p.p99_us, p.p999_us, p.max_us, p.min_us, p.mean_us);
+}
+
+int RunClient(const Options& o) {
+  UdpConfig config;
+  config.bind_address = o.bind;
+  if (!ParseEndpoint(o.to, &config.peer_address, &config.peer_port)) {
+    std::fprintf(stderr, "xvert_udp_pingpong: --to '%s' is not IPv4 address:port\n", o.to.c_str());
+    return 2;
+  }
+  if (o.size < kHeaderBytes || o.size > kMaxDatagram) {
+    std::fprintf(stderr, "xvert_udp_pingpong: --size %zu out of range %zu..%zu\n", o.size, kHeaderBytes, kMaxDatagram);
+    return 2;
+  }
+  if (!(o.rate_hz > 0 && o.rate_hz <= 100'000)) {
+    std::fprintf(stderr, "xvert_udp_pingpong: --rate %g out of range (0, 100000]\n", o.rate_hz);
+    return 2;
+  }
+  std::string error;
+  auto udp = UdpTransport::Open(config, &error);
+  if (!udp) {
+    std::fprintf(stderr, "xvert_udp_pingpong: %s\n", error.c_str());
+    return 2;
+  }
+  const int sfd = BlockStopSignals();
+  xvert::rt::CpuLatencyRequest dma(o.dma_latency_us);
+
+  // Everything the loop touches is allocated before it starts.
+  std::vector<std::int64_t> rtt_user, rtt_kernel;
+  rtt_user.reserve(o.count);
+  rtt_kernel.reserve(o.count);
+  std::vector<std::uint8_t> out(o.size, 0x5A), in(kMaxDatagram);
+  const std::string placement = ApplyPlacement(o.cpu, o.fifo);
+
+  const auto period_ns = static_cast<std::int64_t>(1e9 / o.rate_hz);
+  std::uint64_t lost = 0, late = 0, foreign = 0, send_failed = 0, kernel_stamped = 0;
+  const std::uint64_t total = o.warmup + o.count;
+  const std::int64_t t0 = xvert::rt::MonotonicNs() + 10'000'000;
+  bool interrupted = false;
+  for (std::uint64_t k = 0; k < total && !interrupted; ++k) {
+    const std::int64_t deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
+    xvert::rt::SleepUntilNs(deadline);
+    const std::int64_t t_send = xvert::rt::MonotonicNs();
+    std::memcpy(out.data(), &k, sizeof k);
+    std::memcpy(out.data() + 8, &t_send, sizeof t_send);
+    if (!udp->Send(out.data(), out.size())) {
+      ++send_failed;
+      continue;
+    }
+    const std::int64_t next_deadline = deadline + period_ns;
+    bool answered = false;
+    while (!answered) {
+      UdpTransport::Datagram d;
+      if (udp->Receive(in.data(), in.size(), &d)) {
+        const std::int64_t t_user = xvert::rt::MonotonicNs();
+        std::uint64_t seq = 0;
+        if (d.len < kHeaderBytes) {
+          ++foreign;
+          continue;
+        }
+        std::memcpy(&seq, in.data(), sizeof seq);
+        if (seq != k) {
+          if (seq < k) {
+            ++late;
+          } else {
+            ++foreign;
+          }
+          continue;
+        }
+        answered = true;
+        if (k >= o.warmup) {
+          rtt_user.push_back(t_user - t_send);
+          if (d.kernel_timestamp) {
+            ++kernel_stamped;
+            rtt_kernel.push_back(d.rx_mono_ns - t_send);
+          }
+        }
+        continue;
+      }
+      const std::int64_t remaining = next_deadline - xvert::rt::MonotonicNs();
+      if (remaining <= 0) break;
+      pollfd fds[2] = {{udp->fd(), POLLIN, 0}, {sfd, POLLIN, 0}};
+      const timespec ts = xvert::rt::NsToTimespec(remaining);
+      if (ppoll(fds, 2, &ts, nullptr) > 0 && fds[1].revents != 0) {
+        interrupted = true;
+        break;
+      }
+    }
+    if (!answered && k >= o.warmup && !interrupted) ++lost;
+  }
+
+  Percentiles user = Summarise(&rtt_user);
+  Percentiles kernel = Summarise(&rtt_kernel);
+  const auto c = udp->counters();
+  std::printf("xvert_udp_pingpong client: to %s, %g Hz, %zu B, %" PRIu64 " exchanges (+%" PRIu64
+              " warm-up)%s; client %s\n",
+              o.to.c_str(), o.rate_hz, o.size, o.count, o.warmup, interrupted ? ", interrupted" : "",
+              placement.c_str());
+  if (dma.active()) std::printf("cpu_dma_latency request: %d us\n", dma.latency_us());
+  if (!dma.note().empty()) std::printf("%s\n", dma.note().c_str());
+  PrintLine("rtt_user", user);
+  PrintLine("rtt_kernel", kernel);
+  std::printf("lost %" PRIu64 " late %" PRIu64 " foreign %" PRIu64 " send_failed %" PRIu64 " kernel_stamped %" PRIu64
+              " rejected_source %" PRIu64 " kernel_dropped %" PRIu64 "\n",
+              lost, late, foreign, send_failed, kernel_stamped, c.rejected_source, c.kernel_dropped);
+
+  if (!o.json.empty()) {
+    char head[512];
+    std::snprintf(head, sizeof head,
+                  "{\"tool\": \"xvert_udp_pingpong\", \"to\": \"%s\", \"rate_hz\": %g, \"size_bytes\": %zu, "
+                  "\"count\": %" PRIu64 ", \"warmup\": %" PRIu64 ", \"cpu\": %d, \"fifo_priority\": %d, "
+                  "\"dma_latency_us\": %d, ",
+                  JsonEscape(o.to).c_str(), o.rate_hz, o.size, o.count, o.warmup, o.cpu, o.fifo,
+                  dma.active() ? dma.latency_us() : -1);
+    char tail[512];
+    std::snprintf(tail, sizeof tail,
+                  ", \"lost\": %" PRIu64 ", \"late\": %" PRIu64 ", \"foreign\": %" PRIu64 ", \"send_failed\": %" PRIu64
+                  ", \"kernel_stamped\": %" PRIu64 ", \"interrupted\": %s}\n",
+                  lost, late, foreign, send_failed, kernel_stamped, interrupted ? "true" : "false");
+    const std::string json = std::string(head) + "\"placement\": \"" + JsonEscape(placement) +
+                             "\", \"rtt_user_us\": " + PercentilesJson(user) +
+                             ", \"rtt_kernel_us\": " + PercentilesJson(kernel) + tail;
+    if (o.json == "-") {
+      std::fputs(json.c_str(), stdout);
+    } else {
+      std::ofstream f(o.json);
+      f << json;
+      if (!f) {
+        std::fprintf(stderr, "xvert_udp_pingpong: cannot write --json %s\n", o.json.c_str());
+        return 2;
+      }
+    }
+  }
+  return lost > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"Bare UDP round-trip baseline (echo server / measuring client)"};
+  app.add_flag("--server", o.server, "echo every datagram back to its sender");
+  app.add_flag("--client", o.client, "send at --rate and measure round trips");
+  app.add_option("--port", o.port, "server: UDP port to listen on");
+  app.add_option("--bind", o.bind, "local IPv4 address (default 127.0.0.1)");
+  app.add_option("--to", o.to, "client: server address:port");
+  app.add_option("--rate", o.rate_hz, "client: exchanges per second")->check(CLI::PositiveNumber);
+  app.add_option("--size", o.size, "client: datagram size in bytes (>= 16)");
+  app.add_option("--count", o.count, "client: exchanges to record; server: echoes before exiting (0: until signal)");
+  app.add_option("--warmup", o.warmup, "client: exchanges before recording");
+  app.add_option("--cpu", o.cpu, "pin the thread to this CPU");
+  app.add_option("--fifo", o.fifo, "SCHED_FIFO priority (1..99; with mlockall); 0: SCHED_OTHER")
+      ->check(CLI::Range(0, 99));
+  app.add_option("--dma-latency", o.dma_latency_us, "client: hold a /dev/cpu_dma_latency request (us)");
+  app.add_option("--json", o.json, "client: write the result as JSON to FILE ('-': stdout)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (o.server == o.client) {
+    std::fprintf(stderr, "xvert_udp_pingpong: give exactly one of --server, --client\n");
+    return 2;
+  }
+  if (o.server) {
+    if (o.port == 0) {
+      std::fprintf(stderr, "xvert_udp_pingpong: --server needs --port\n");
+      return 2;
+    }
+    if (!app.count("--count")) o.count = 0;
+    return RunServer(o);
+  }
+  if (o.to.empty()) {
+    std::fprintf(stderr, "xvert_udp_pingpong: --client needs --to ADDR:PORT\n");
+    return 2;
+  }
+  return RunClient(o);
+}

@@ -1,0 +1,156 @@
+#!/usr/bin/env bash
+# The whole HITL loop on this host: the emulated flight controller
+# (xvert_fc_emulator, the same portable code as the firmware, behind the same
+# UDP protocol), the HIL server (xvert_hil_server: DDS <-> UDP, every exchange
+# timed) and the real-time simulator (xvert_rt_sim), optionally with a
+# user-space link impairment (xvert_udp_impair) between the server and the FC,
+# and optionally with the FC side in its own network namespace.
+#
+#   scripts/hitl_loop.sh [options] [-- extra xvert_rt_sim options]
+#     --controller BNC|NDI|INDI   (INDI)       --gains FILE  (config/gains/hitl.yaml)
+#     --mode hitl|lockstep        (hitl: real time; lockstep: deterministic, fast)
+#     --duration S                (0: the whole maneuver)   --seed N (1)
+#     --policy hold|hover|cut     (hold)       --reboot-after N (FC reboots every N replies)
+#     --fc-proc-delay-us D        --fc-proc-jitter-us J    (mimic the Cortex-M0+ and the W5500)
+#     --impair "ARGS"             xvert_udp_impair options, e.g. "--down-delay-ms 5 --up-delay-ms 5"
+#     --netns                     FC (and impairment) in a network namespace over a veth pair (root)
+#     --out DIR                   (out/hitl)   --quiet
+# Prints the simulator's report, the server's latency report, the end-to-end
+# breakdown of a frame's loop and the tracking metrics; JSON and the latency
+# log stay in DIR. Exit status: the simulator's, or 1 if a component failed.
+set -uo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="$ROOT/build"
+CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold
+REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0
+EXTRA=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --controller) CONTROLLER=$2; shift 2 ;;
+    --gains) GAINS=$2; shift 2 ;;
+    --mode) MODE=$2; shift 2 ;;
+    --duration) DURATION=$2; shift 2 ;;
+    --seed) SEED=$2; shift 2 ;;
+    --policy) POLICY=$2; shift 2 ;;
+    --reboot-after) REBOOT=$2; shift 2 ;;
+    --reboot-downtime-ms) REBOOT_DOWN=$2; shift 2 ;;
+    --fc-proc-delay-us) PROC_DELAY=$2; shift 2 ;;
+    --fc-proc-jitter-us) PROC_JITTER=$2; shift 2 ;;
+    --impair) IMPAIR=$2; shift 2 ;;
+    --netns) NETNS=1; shift ;;
+    --out) OUT=$2; shift 2 ;;
+    --quiet) QUIET=1; shift ;;
+    --) shift; EXTRA=("$@"); break ;;
+    *) echo "hitl_loop: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+mkdir -p "$OUT"
+PART="hitl_$$"
+SERVER_ADDR=127.0.0.1 FC_ADDR=127.0.0.1 FC_PORT=47801 SERVER_PORT=47800 RELAY_PORT=47802
+PIDS=()
+NS=""
+cleanup() {
+  for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  if [ -n "$NS" ]; then ip netns del "$NS" 2>/dev/null; fi
+}
+trap cleanup EXIT
+log() { [ "$QUIET" -eq 1 ] || echo "[hitl] $*" >&2; }
+
+FC_RUN=()
+if [ "$NETNS" -eq 1 ]; then
+  [ "$(id -u)" -eq 0 ] || { echo "hitl_loop: --netns needs root" >&2; exit 77; }
+  NS="xvfc$$"
+  VH="xvh$$" VF="xvf$$"
+  ip netns add "$NS" || { echo "hitl_loop: ip netns add failed" >&2; exit 77; }
+  ip link add "$VH" type veth peer name "$VF" || exit 1
+  ip link set "$VF" netns "$NS" || exit 1
+  ip addr add 10.213.8.1/24 dev "$VH" && ip link set "$VH" up || exit 1
+  ip -n "$NS" addr add 10.213.8.2/24 dev "$VF" && ip -n "$NS" link set "$VF" up && ip -n "$NS" link set lo up || exit 1
+  SERVER_ADDR=10.213.8.1 FC_ADDR=10.213.8.2
+  FC_RUN=(ip netns exec "$NS")
+  cleanup_veth() { ip link del "$VH" 2>/dev/null; }
+  log "FC side in network namespace $NS ($FC_ADDR), server at $SERVER_ADDR over a veth pair"
+fi
+
+# 1. The flight controller (emulated).
+"${FC_RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
+  --controller "$CONTROLLER" --gains "$GAINS" --proc-delay-us "$PROC_DELAY" --proc-jitter-us "$PROC_JITTER" \
+  --seed "$SEED" --reboot-after "$REBOOT" --reboot-downtime-ms "$REBOOT_DOWN" --quiet --stats-json "$OUT/fc_emulator.json" \
+  >"$OUT/fc_emulator.txt" 2>&1 &
+PIDS+=($!)
+FC_TARGET="$FC_ADDR:$FC_PORT"
+
+# 2. The impairment, in front of the FC, on the FC's side of the network.
+if [ -n "$IMPAIR" ]; then
+  # shellcheck disable=SC2086
+  "${FC_RUN[@]}" "$BUILD/drivers/xvert_udp_impair" --listen-address "$FC_ADDR" --listen-port "$RELAY_PORT" \
+    --forward-to "$FC_ADDR:$FC_PORT" --json-out "$OUT/impairment.json" $IMPAIR >"$OUT/impairment.txt" 2>&1 &
+  PIDS+=($!)
+  FC_TARGET="$FC_ADDR:$RELAY_PORT"
+  log "impairment between server and FC: $IMPAIR"
+fi
+
+# 3. The HIL server.
+"$BUILD/hil_server/xvert_hil_server" --fc "$FC_TARGET" --bind "$SERVER_ADDR:$SERVER_PORT" --partition "$PART" \
+  --policy "$POLICY" --latency-log "$OUT/latency_log.csv" --report-json "$OUT/hil_server.json" \
+  --quiet >"$OUT/hil_server.txt" 2>"$OUT/hil_server.err" &
+PIDS+=($!)
+sleep 0.5
+
+# 4. The simulator, in the foreground.
+SIM_ARGS=(--mode "$MODE" --controller "$CONTROLLER" --gains "$GAINS" --seed "$SEED" --partition "$PART"
+  --wait-readers 1 --report-json "$OUT/rt_sim.json" --truth-csv "$OUT/truth.csv")
+[ "$DURATION" != 0 ] && SIM_ARGS+=(--duration "$DURATION")
+[ "$MODE" = lockstep ] && SIM_ARGS+=(--lockstep-timeout-ms 1000)
+[ "$QUIET" -eq 1 ] && SIM_ARGS+=(--quiet)
+log "xvert_rt_sim ${SIM_ARGS[*]} ${EXTRA[*]}"
+"$BUILD/rt_sim/xvert_rt_sim" "${SIM_ARGS[@]}" "${EXTRA[@]}" >"$OUT/rt_sim.txt"
+rc=$?
+sleep 0.3
+cleanup
+PIDS=()
+trap - EXIT
+[ -n "$NS" ] && { ip link del "xvh$$" 2>/dev/null; true; }
+
+cat "$OUT/rt_sim.txt"
+echo
+cat "$OUT/hil_server.txt"
+grep -v '^\[hil\] FC ' "$OUT/hil_server.err" | head -20
+echo
+cat "$OUT/fc_emulator.txt"
+[ -f "$OUT/impairment.txt" ] && cat "$OUT/impairment.txt"
+[ -s "$OUT/hil_server.json" ] && [ -s "$OUT/rt_sim.json" ] || { echo "hitl_loop: a component did not finish (see $OUT)"; exit 1; }
+
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, sys
+out = sys.argv[1]
+r = json.load(open(f"{out}/rt_sim.json"))
+h = json.load(open(f"{out}/hil_server.json"))
+def us(s, k): return s[k] / 1e3
+rows = [("DDS hop out (rt_sim -> hil_server)", h["dds_hop_out"]),
+        ("FC link round trip", h["rtt"]),
+        ("  of which FC processing", h["fc_time"]),
+        ("  of which network", h["network"]),
+        ("DDS hop back (hil_server -> rt_sim)", r["command_dds_back"]),
+        ("wait until the plant applies it", r["command_wait"]),
+        ("frame sent -> command received (all)", r["frame_to_command"])]
+print("\nEnd-to-end breakdown of a frame's loop [us]")
+print(f"  {'':<40}{'n':>8}{'p50':>10}{'p90':>10}{'p99':>10}{'p99.9':>10}{'max':>11}")
+for name, s in rows:
+    print(f"  {name:<40}{s['count']:>8}{us(s,'p50_ns'):>10.1f}{us(s,'p90_ns'):>10.1f}{us(s,'p99_ns'):>10.1f}"
+          f"{us(s,'p999_ns'):>10.1f}{us(s,'max_ns'):>11.1f}")
+hist = r["command_age_hist"]
+total = sum(hist)
+ages = ", ".join(f"{i}{'+' if i == len(hist) - 1 else ''}: {n} ({100.0 * n / total:.1f} %)" for i, n in enumerate(hist) if n)
+print(f"  command age the plant felt [steps of {1000.0 / r['rate_hz']:.0f} ms]: {ages}")
+print(f"  link: frames {h['frames_sent']}, on time {h['on_time']}, late {h['late']}, lost {h['lost']}, "
+      f"duplicate {h['duplicate']}, out of order {h['out_of_order']}, FC reboots {h['reboots']}, "
+      f"jitter {h['jitter_ns'] / 1e3:.1f} us; hil_server CPU {100.0 * h['cpu_seconds'] / max(h['wall_seconds'], 1e-9):.2f} % of one core")
+t = r.get("tracking")
+if t:
+    print(f"Tracking (5-75 s): RMS_q {t['rms_q'][0]:.4f} {t['rms_q'][1]:.4f} {t['rms_q'][2]:.4f} mean {t['rms_q_mean']:.4f}; "
+          f"mu {t['mu'][0]:.4f} {t['mu'][1]:.4f} {t['mu'][2]:.4f} mean {t['mu_mean']:.4f}; "
+          f"ground contact in flight: {'YES' if t['ground_contact_in_flight'] else 'no'}")
+PY
+exit "$rc"
