@@ -10,7 +10,8 @@
 #     --controller BNC|NDI|INDI   (INDI)       --gains FILE  (config/gains/hitl.yaml)
 #     --mode hitl|lockstep        (hitl: real time; lockstep: deterministic, fast)
 #     --duration S                (0: the whole maneuver)   --seed N (1)
-#     --policy hold|hover|cut     (hold)       --reboot-after N (FC reboots every N replies)
+#     --policy hold|hover|cut     (hold)       --lost-ms MS (100: a frame unanswered this long is lost)
+#     --reboot-after N (FC reboots every N replies)   --reboot-downtime-ms D (deaf while booting)
 #     --fc-proc-delay-us D        --fc-proc-jitter-us J    (mimic the Cortex-M0+ and the W5500)
 #     --impair "ARGS"             xvert_udp_impair options, e.g. "--down-delay-ms 5 --up-delay-ms 5"
 #     --netns                     FC (and impairment) in a network namespace over a veth pair (root)
@@ -21,7 +22,7 @@
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
-CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold
+CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0
 EXTRA=()
 while [ $# -gt 0 ]; do
@@ -32,6 +33,7 @@ while [ $# -gt 0 ]; do
     --duration) DURATION=$2; shift 2 ;;
     --seed) SEED=$2; shift 2 ;;
     --policy) POLICY=$2; shift 2 ;;
+    --lost-ms) LOST_MS=$2; shift 2 ;;
     --reboot-after) REBOOT=$2; shift 2 ;;
     --reboot-downtime-ms) REBOOT_DOWN=$2; shift 2 ;;
     --fc-proc-delay-us) PROC_DELAY=$2; shift 2 ;;
@@ -91,9 +93,11 @@ if [ -n "$IMPAIR" ]; then
   log "impairment between server and FC: $IMPAIR"
 fi
 
-# 3. The HIL server.
-"$BUILD/hil_server/xvert_hil_server" --fc "$FC_TARGET" --bind "$SERVER_ADDR:$SERVER_PORT" --partition "$PART" \
-  --policy "$POLICY" --latency-log "$OUT/latency_log.csv" --report-json "$OUT/hil_server.json" \
+# 3. The HIL server (reliable DDS streams when the simulator is in lockstep).
+SERVER_EXTRA=()
+[ "$MODE" = lockstep ] && SERVER_EXTRA+=(--reliable)
+"$BUILD/hil_server/xvert_hil_server" "${SERVER_EXTRA[@]}" --fc "$FC_TARGET" --bind "$SERVER_ADDR:$SERVER_PORT" --partition "$PART" \
+  --policy "$POLICY" --lost-ms "$LOST_MS" --latency-log "$OUT/latency_log.csv" --report-json "$OUT/hil_server.json" \
   --quiet >"$OUT/hil_server.txt" 2>"$OUT/hil_server.err" &
 PIDS+=($!)
 sleep 0.5
@@ -107,7 +111,8 @@ SIM_ARGS=(--mode "$MODE" --controller "$CONTROLLER" --gains "$GAINS" --seed "$SE
 log "xvert_rt_sim ${SIM_ARGS[*]} ${EXTRA[*]}"
 "$BUILD/rt_sim/xvert_rt_sim" "${SIM_ARGS[@]}" "${EXTRA[@]}" >"$OUT/rt_sim.txt"
 rc=$?
-sleep 0.3
+# Let the server settle every frame (answered or lost) before it stops.
+sleep "$(/usr/bin/python3 -c "print(max(0.3, $LOST_MS / 1000.0 + 0.2))")"
 cleanup
 PIDS=()
 trap - EXIT
@@ -144,6 +149,8 @@ hist = r["command_age_hist"]
 total = sum(hist)
 ages = ", ".join(f"{i}{'+' if i == len(hist) - 1 else ''}: {n} ({100.0 * n / total:.1f} %)" for i, n in enumerate(hist) if n)
 print(f"  command age the plant felt [steps of {1000.0 / r['rate_hz']:.0f} ms]: {ages}")
+print(f"  frames published by rt_sim {r['frames_published']}, taken by hil_server {h['frames_sent']} "
+      f"(lost on the best-effort DDS hop: {r['frames_published'] - h['frames_sent']})")
 print(f"  link: frames {h['frames_sent']}, on time {h['on_time']}, late {h['late']}, lost {h['lost']}, "
       f"duplicate {h['duplicate']}, out of order {h['out_of_order']}, FC reboots {h['reboots']}, "
       f"jitter {h['jitter_ns'] / 1e3:.1f} us; hil_server CPU {100.0 * h['cpu_seconds'] / max(h['wall_seconds'], 1e-9):.2f} % of one core")

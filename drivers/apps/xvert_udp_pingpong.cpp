@@ -6,7 +6,7 @@
 //       SIGINT/SIGTERM (or --count N datagrams echoed).
 //   xvert_udp_pingpong --client --to 127.0.0.1:P [--rate 200] [--size 96]
 //       [--count N] [--warmup W] [--cpu C] [--fifo PRIO] [--dma-latency US]
-//       [--json FILE|-]
+//       [--json FILE|-] [--samples-out FILE.csv]
 //       sends N datagrams at the rate (absolute CLOCK_MONOTONIC deadlines),
 //       each carrying its sequence number and send time, and measures per
 //       exchange, in microseconds:
@@ -21,7 +21,9 @@
 //
 // A reply not back by the next send deadline counts as lost; one arriving
 // after that counts as late (and is not a sample). --warmup exchanges (20 by
-// default) run first and are not recorded.
+// default) run first and are not recorded. --samples-out writes one CSV row
+// per recorded exchange (seq, send time since start, both RTTs in ns; -1 for
+// a lost reply) to find out when the outliers happened.
 //
 // Exit status: 0; 1 if any reply was lost; 2 on a bad option or set-up error.
 #include <arpa/inet.h>
@@ -70,6 +72,14 @@ struct Options {
   int fifo = 0;
   int dma_latency_us = -1;
   std::string json;
+  std::string samples_out;
+};
+
+struct Sample {
+  std::uint64_t seq;
+  std::int64_t send_offset_ns;  // since the first deadline
+  std::int64_t rtt_user_ns;     // -1: lost
+  std::int64_t rtt_kernel_ns;   // -1: lost or no kernel stamp
 };
 
 // "a.b.c.d:port".
@@ -251,6 +261,8 @@ int RunClient(const Options& o) {
   rtt_user.reserve(o.count);
   rtt_kernel.reserve(o.count);
   std::vector<std::uint8_t> out(o.size, 0x5A), in(kMaxDatagram);
+  std::vector<Sample> samples;
+  if (!o.samples_out.empty()) samples.reserve(o.count);
   const std::string placement = ApplyPlacement(o.cpu, o.fifo);
 
   const auto period_ns = static_cast<std::int64_t>(1e9 / o.rate_hz);
@@ -295,6 +307,9 @@ int RunClient(const Options& o) {
             ++kernel_stamped;
             rtt_kernel.push_back(d.rx_mono_ns - t_send);
           }
+          if (!o.samples_out.empty()) {
+            samples.push_back({k, t_send - t0, t_user - t_send, d.kernel_timestamp ? d.rx_mono_ns - t_send : -1});
+          }
         }
         continue;
       }
@@ -307,7 +322,10 @@ int RunClient(const Options& o) {
         break;
       }
     }
-    if (!answered && k >= o.warmup && !interrupted) ++lost;
+    if (!answered && k >= o.warmup && !interrupted) {
+      ++lost;
+      if (!o.samples_out.empty()) samples.push_back({k, t_send - t0, -1, -1});
+    }
   }
 
   Percentiles user = Summarise(&rtt_user);
@@ -325,6 +343,19 @@ int RunClient(const Options& o) {
               " rejected_source %" PRIu64 " kernel_dropped %" PRIu64 "\n",
               lost, late, foreign, send_failed, kernel_stamped, c.rejected_source, c.kernel_dropped);
 
+  if (!o.samples_out.empty()) {
+    std::FILE* f = std::fopen(o.samples_out.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "xvert_udp_pingpong: cannot write --samples-out %s\n", o.samples_out.c_str());
+      return 2;
+    }
+    std::fprintf(f, "seq,send_offset_ns,rtt_user_ns,rtt_kernel_ns\n");
+    for (const Sample& x : samples) {
+      std::fprintf(f, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 "\n", x.seq, x.send_offset_ns, x.rtt_user_ns,
+                   x.rtt_kernel_ns);
+    }
+    std::fclose(f);
+  }
   if (!o.json.empty()) {
     char head[512];
     std::snprintf(head, sizeof head,
@@ -374,6 +405,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 99));
   app.add_option("--dma-latency", o.dma_latency_us, "client: hold a /dev/cpu_dma_latency request (us)");
   app.add_option("--json", o.json, "client: write the result as JSON to FILE ('-': stdout)");
+  app.add_option("--samples-out", o.samples_out, "client: write every exchange as CSV to FILE");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   std::string fc = "127.0.0.1:47801", bind = "127.0.0.1:47800", policy = "hold", partition, log_path, report_json;
   double late_ms = 0.0, lost_ms = 100.0, duration = 0.0;
   int domain = -1, cpu = -2, dscp = -1, sock_priority = -1;
-  bool no_shm = false, quiet = false;
+  bool no_shm = false, quiet = false, reliable = false;
   std::vector<std::string> peers;
   app.add_option("--rig", rig_path, "rig settings (DDS domain, partition, QoS; loop rate)");
   app.add_option("--vehicle", vehicle_path, "vehicle parameters (the hover trim for --policy hover)");
@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   app.add_option("--dscp", dscp, "DSCP of the FC link's datagrams");
   app.add_option("--socket-priority", sock_priority, "SO_PRIORITY of the FC link's socket");
   app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_flag("--reliable", reliable, "reliable frame and command streams (for a simulator in lockstep)");
   CLI11_PARSE(app, argc, argv);
 
   hil::ServerOptions o;
@@ -94,6 +95,7 @@ int main(int argc, char** argv) {
   o.udp.socket_priority = sock_priority;
   hil::ParsePolicy(policy, &o.policy);
   o.latency_log_path = log_path;
+  o.reliable_streams = reliable;
   o.report_json_path = report_json;
   o.duration_s = duration;
   o.progress = !quiet;

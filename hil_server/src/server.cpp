@@ -120,9 +120,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     res.error = "DDS participant: " + err;
     return res;
   }
-  auto frames = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err);
+  const dds::Qos stream_qos = o.reliable_streams ? dds::Qos::kLockstep : dds::Qos::kPeriodic;
+  auto frames = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, stream_qos, &err);
   auto commands =
-      frames ? participant->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, &err)
+      frames ? participant->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err)
              : nullptr;
   auto telemetry =
       commands ? participant->MakeWriter<msg::FcTelemetry>(msg::topic::kFcTelemetry, dds::Qos::kPeriodic, &err)

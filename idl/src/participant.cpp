@@ -65,7 +65,7 @@ void SetError(std::string* error, std::string message) {
   if (error) *error = std::move(message);
 }
 
-std::size_t QosIndex(Qos q) { return q == Qos::kPeriodic ? 0 : 1; }
+std::size_t QosIndex(Qos q) { return q == Qos::kPeriodic ? 0 : (q == Qos::kStats ? 1 : 2); }
 
 const char* ProfileName(Qos q) { return q == Qos::kPeriodic ? kPeriodicProfile : kStatsProfile; }
 
@@ -174,8 +174,8 @@ struct ParticipantImpl {
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
-  fdds::DataWriterQos writer_qos[2];
-  fdds::DataReaderQos reader_qos[2];
+  fdds::DataWriterQos writer_qos[3];
+  fdds::DataReaderQos reader_qos[3];
 
   std::mutex mutex;  // guards topics and entity creation
   std::map<std::string, fdds::Topic*, std::less<>> topics;
@@ -409,6 +409,22 @@ std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::s
     } else {
       impl->writer_qos[i] = BuiltinWriterQos(q);
       impl->reader_qos[i] = BuiltinReaderQos(q);
+    }
+    if (q == Qos::kPeriodic) {
+      // Qos::kLockstep: the periodic QoS, reliable (see participant.hpp).
+      fdds::DataWriterQos& lw = impl->writer_qos[QosIndex(Qos::kLockstep)];
+      fdds::DataReaderQos& lr = impl->reader_qos[QosIndex(Qos::kLockstep)];
+      lw = impl->writer_qos[i];
+      lr = impl->reader_qos[i];
+      lw.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      lw.reliability().max_blocking_time = Duration(0, 100'000'000);
+      lw.history().depth = 8;
+      lr.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      lr.history().depth = 8;
+      if (!config.shared_memory) {
+        lw.data_sharing().off();
+        lr.data_sharing().off();
+      }
     }
     if (!config.shared_memory) {
       // Data sharing would bypass the transports between processes that

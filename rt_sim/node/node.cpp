@@ -169,7 +169,9 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     res.error = "DDS participant: " + err;
     return res;
   }
-  auto frame_writer = participant->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err);
+  // Lockstep needs every frame and command: reliable streams (dds::Qos).
+  const dds::Qos stream_qos = o.loop.mode == Mode::kLockstep ? dds::Qos::kLockstep : dds::Qos::kPeriodic;
+  auto frame_writer = participant->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, stream_qos, &err);
   auto state_writer =
       frame_writer ? participant->MakeWriter<msg::VehicleState>(msg::topic::kVehicleState, dds::Qos::kPeriodic, &err)
                    : nullptr;
@@ -177,7 +179,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       state_writer ? participant->MakeWriter<msg::LoopStats>(msg::topic::kLoopStats, dds::Qos::kStats, &err) : nullptr;
   auto command_reader =
       stats_writer
-          ? participant->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, &err)
+          ? participant->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err)
           : nullptr;
   if (!command_reader) {
     res.error = "DDS endpoints: " + err;
@@ -191,10 +193,10 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       res.error = std::string("responder flight controller parameter '") + e + "' is invalid";
       return res;
     }
-    responder_reader = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err);
+    responder_reader = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, stream_qos, &err);
     responder_writer =
         responder_reader
-            ? participant->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, &err)
+            ? participant->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err)
             : nullptr;
     if (!responder_writer) {
       res.error = "DDS responder endpoints: " + err;

@@ -9,7 +9,9 @@ BUILD=$1
 SRC=$2
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
-loop() { bash "$SRC/scripts/hitl_loop.sh" --controller INDI --duration 8 --quiet --out "$OUT/$1" "${@:2}" >"$OUT/$1.txt" 2>&1; }
+# A reply is declared lost only after 1 s, so that a stall of this virtual
+# machine (100 ms have been seen) cannot pass for an injected loss.
+loop() { bash "$SRC/scripts/hitl_loop.sh" --controller INDI --duration 8 --lost-ms 1000 --quiet --out "$OUT/$1" "${@:2}" >"$OUT/$1.txt" 2>&1; }
 loop base || { echo "FAIL: baseline run"; tail -20 "$OUT/base.txt"; exit 1; }
 loop delay --impair "--down-delay-ms 5 --up-delay-ms 5" || { echo "FAIL: delay run"; tail -20 "$OUT/delay.txt"; exit 1; }
 loop mix --impair "--up-loss 0.05 --up-dup 0.01 --up-reorder 0.01 --up-seed 42" \
@@ -30,7 +32,8 @@ up = imp["uplink"]["impairment"]
 # SplitMix64Mix(seed) ^ index, five 53-bit draws per packet; loss, then
 # duplication and reordering (not for lost packets); a held packet is released
 # behind the next packet that is not lost; one still held at the end leaves by
-# its 100 ms timeout, after the server has declared its frame lost.
+# its 100 ms timeout: late, then, not out of order (the server waits 1 s
+# before it declares a frame lost).
 M = (1 << 64) - 1
 def mix64(z):
     z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & M
@@ -60,6 +63,8 @@ for i in range(n):
     if held is not None:
         order += [held[0]] * (2 if held[1] else 1)
         held = None
+if held is not None:  # no packet after it: it leaves last, by its timeout
+    order += [held[0]] * (2 if held[1] else 1)
 want = {"lost": inj["dropped"], "duplicate": 0, "out_of_order": 0}
 seen, newest = set(), -1
 for i in order:
@@ -69,8 +74,6 @@ for i in order:
     seen.add(i)
     if i < newest: want["out_of_order"] += 1
     newest = max(newest, i)
-if held is not None:  # released by its timeout: its frame is lost first
-    want["lost"] += 1
 print(f"  uplink: {n} replies offered; injected from seed 42: {inj}")
 for k in inj:
     print(f"  relay {k}: {up[k]} (recomputed {inj[k]})")

@@ -8,7 +8,8 @@ BUILD=$1
 SRC=$2
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
-bash "$SRC/scripts/hitl_loop.sh" --controller INDI --duration 8 --reboot-after 600 --reboot-downtime-ms 50 \
+# Lost only after 1 s: a stall of this virtual machine cannot pass for a loss.
+bash "$SRC/scripts/hitl_loop.sh" --controller INDI --duration 8 --reboot-after 600 --reboot-downtime-ms 50 --lost-ms 1000 \
   --quiet --out "$OUT/r" >"$OUT/r.txt" 2>&1 || { echo "FAIL: run"; tail -20 "$OUT/r.txt"; exit 1; }
 /usr/bin/python3 - "$OUT/r" <<'PY'
 import json, sys

@@ -40,6 +40,7 @@ struct ServerOptions {
   link::UdpConfig udp;             // local bind and the FC's address
   LinkMonitorConfig monitor;
   MissingPolicy policy = MissingPolicy::kHold;
+  bool reliable_streams = false;   // frames and commands RELIABLE, for lockstep runs (dds::Qos::kLockstep)
   float hover_tau = 0.8316f;       // tau_t0 of the trim, for kHover
   std::string latency_log_path;    // CSV, one row per exchange; empty: none
   std::string report_json_path;

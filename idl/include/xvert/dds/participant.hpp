@@ -47,6 +47,12 @@ enum class Qos {
   // starts late still gets the last sample. KEEP_LAST never waits for
   // acknowledgements; max_blocking_time is 10 ms.
   kStats,
+  // The frame and command streams of a lockstep run: the periodic QoS made
+  // RELIABLE (KEEP_LAST 8, max_blocking_time 100 ms), so that a sample lost
+  // on the way is repaired instead of stalling the loop until its timeout.
+  // Derived from the periodic profile in code (no XML profile of its own).
+  // A best-effort reader still matches a reliable writer.
+  kLockstep,
 };
 
 struct DdsConfig {
