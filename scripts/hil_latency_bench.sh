@@ -21,7 +21,7 @@ COUNT=$((SECS * 200))
 PONG=$!
 sleep 0.3
 "$BUILD/drivers/xvert_udp_pingpong" --client --to "127.0.0.1:$PORT" --rate 200 --size 96 --count "$COUNT" \
-  --json - >"$OUT/ping.json" 2>"$OUT/ping.err" || { cat "$OUT/ping.err"; exit 1; }
+  --json "$OUT/ping.json" >"$OUT/ping.txt" 2>"$OUT/ping.err" || { cat "$OUT/ping.err"; exit 1; }
 kill -INT "$PONG" 2>/dev/null; wait "$PONG" 2>/dev/null
 bash "$ROOT/scripts/hitl_loop.sh" --controller INDI --duration "$SECS" --quiet --out "$OUT/hitl" >"$OUT/hitl.txt" 2>&1 \
   || { tail -20 "$OUT/hitl.txt"; exit 1; }
