@@ -44,3 +44,11 @@ endif()
 add_test(NAME emulator.fc_emulator
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/emulator/fc_emulator_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(emulator.fc_emulator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+
+# The Arduino sketch's portable sources, as prepare_sketch.sh lays them out,
+# compile for the Cortex-M0+ (the .ino itself needs the Arduino core and
+# arduino-cli, which this machine does not have).
+add_test(NAME firmware.sketch_sources_compile
+         COMMAND bash ${PROJECT_SOURCE_DIR}/controllers/arduino/prepare_sketch.sh --controller INDI
+                 --gains ${PROJECT_SOURCE_DIR}/config/gains/hitl.yaml --check)
+set_tests_properties(firmware.sketch_sources_compile PROPERTIES TIMEOUT 300)
