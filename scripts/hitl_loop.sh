@@ -47,8 +47,13 @@ while [ $# -gt 0 ]; do
   esac
 done
 mkdir -p "$OUT"
+# Nothing from an earlier run may pass for this one's.
+rm -f "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.json "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.txt \
+  "$OUT"/hil_server.err "$OUT"/latency_log.csv "$OUT"/truth.csv
 PART="hitl_$$"
-SERVER_ADDR=127.0.0.1 FC_ADDR=127.0.0.1 FC_PORT=47801 SERVER_PORT=47800 RELAY_PORT=47802
+# Ports of this run's own (two runs at once must not meet): 47800 + 3k.
+BASE=$((47800 + 3 * ($$ % 500)))
+SERVER_ADDR=127.0.0.1 FC_ADDR=127.0.0.1 SERVER_PORT=$BASE FC_PORT=$((BASE + 1)) RELAY_PORT=$((BASE + 2))
 PIDS=()
 NS=""
 cleanup() {
@@ -66,12 +71,12 @@ if [ "$NETNS" -eq 1 ]; then
   VH="xvh$$" VF="xvf$$"
   ip netns add "$NS" || { echo "hitl_loop: ip netns add failed" >&2; exit 77; }
   ip link add "$VH" type veth peer name "$VF" || exit 1
-  ip link set "$VF" netns "$NS" || exit 1
+  # Until VF is in the namespace, deleting the namespace would not remove the pair.
+  ip link set "$VF" netns "$NS" || { ip link del "$VH" 2>/dev/null; exit 1; }
   ip addr add 10.213.8.1/24 dev "$VH" && ip link set "$VH" up || exit 1
   ip -n "$NS" addr add 10.213.8.2/24 dev "$VF" && ip -n "$NS" link set "$VF" up && ip -n "$NS" link set lo up || exit 1
   SERVER_ADDR=10.213.8.1 FC_ADDR=10.213.8.2
   FC_RUN=(ip netns exec "$NS")
-  cleanup_veth() { ip link del "$VH" 2>/dev/null; }
   log "FC side in network namespace $NS ($FC_ADDR), server at $SERVER_ADDR over a veth pair"
 fi
 

@@ -29,7 +29,16 @@ void LinkMonitor::OnSent(std::uint32_t seq, std::int64_t send_ns) {
     have_sent_ = true;
     expire_cursor_ = seq;
   } else if (static_cast<std::uint32_t>(seq - expire_cursor_) >= kWindow) {
-    // The cursor fell a whole window behind (a gap in the sequence): move it.
+    // A gap of more than a window: every frame still outstanding before the
+    // new window can no longer be answered. Declare them lost now, then move
+    // the cursor.
+    for (Slot& old : ring_) {
+      if (old.state == State::kOutstanding && static_cast<std::uint32_t>(seq - old.seq) >= kWindow) {
+        old.state = State::kLost;
+        ++counters_.lost;
+        --counters_.outstanding;
+      }
+    }
     expire_cursor_ = seq - static_cast<std::uint32_t>(kWindow - 1);
   }
   next_seq_ = seq + 1;
@@ -45,12 +54,20 @@ void LinkMonitor::OnSent(std::uint32_t seq, std::int64_t send_ns) {
 LinkMonitor::Result LinkMonitor::OnReply(const link::Uplink& u, std::int64_t rx_ns) {
   Result r;
   // Reboot: a new boot id, or the loop counter going back on the same one.
-  if (boot_id_ != 0 && (u.boot_id != boot_id_ || u.loop_counter < last_loop_counter_)) {
+  // Only a reply newer than every one answered can show the counter going
+  // back: a reordered or duplicated reply carries an older counter by nature.
+  const bool newest = !have_answered_ || !SeqBefore(u.echo_seq, newest_answered_);
+  const bool new_boot = boot_id_ != 0 && u.boot_id != boot_id_;
+  const bool counter_back = boot_id_ != 0 && !new_boot && newest && u.echo_seq != newest_answered_ &&
+                            u.loop_counter < last_loop_counter_;
+  if (new_boot || counter_back) {
     ++counters_.reboots;
     r.reboot = true;
   }
-  boot_id_ = u.boot_id;
-  last_loop_counter_ = u.loop_counter;
+  if (new_boot || counter_back || boot_id_ == 0 || u.loop_counter > last_loop_counter_) {
+    boot_id_ = u.boot_id;
+    last_loop_counter_ = u.loop_counter;
+  }
 
   Slot& s = SlotOf(u.echo_seq);
   if (s.state == State::kFree || s.seq != u.echo_seq) {

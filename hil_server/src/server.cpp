@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cinttypes>
 #include <cstdio>
 #include <memory>
@@ -254,7 +255,13 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       if (!have_run || s.run_id != run_id) {
         // A new simulator run: start its statistics afresh.
         if (have_run) {
+          // The previous run's frames can no longer be answered: settle them
+          // (lost, no failsafe: that run is over), and keep its statistics.
+          monitor->Expire(INT64_MAX, [](std::uint32_t) {});
           Add(previous_runs, monitor->counters());
+          rtt_all.Merge(monitor->rtt());
+          fc_all.Merge(monitor->fc_time());
+          network_all.Merge(monitor->network());
           std::fprintf(stderr, "[hil] new simulator run %u (previous %u)\n", s.run_id, run_id);
         }
         monitor = std::make_unique<LinkMonitor>(o.monitor);
@@ -277,7 +284,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     m.replies_lost(previous_runs.lost + c.lost);
     m.replies_duplicate(previous_runs.duplicate + c.duplicate);
     m.replies_out_of_order(previous_runs.out_of_order + c.out_of_order);
-    std::uint64_t rejected = res.rejected_source + res.oversized + res.other_run;
+    std::uint64_t rejected = transport->counters().rejected_source + res.oversized + res.other_run;
     for (auto e : res.decode_errors) rejected += e;
     m.rejected_packets(rejected);
     m.fc_reboots(previous_runs.reboots + c.reboots);
@@ -355,20 +362,21 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
         t.pd_est_m(u.pd_est_m);
         telemetry->Write(t);
       }
-      (void)log_q->Push({u.run_id, u.echo_seq, static_cast<std::int64_t>(u.echo_send_time_ns), dg.rx_mono_ns,
+      if (!log_q->Push({u.run_id, u.echo_seq, static_cast<std::int64_t>(u.echo_send_time_ns), dg.rx_mono_ns,
                          r.rtt_ns, r.fc_ns, r.network_ns, u.boot_id, static_cast<std::uint8_t>(r.cls), r.out_of_order,
-                         dg.kernel_timestamp});
+                         dg.kernel_timestamp}))
+        ++res.log_dropped;
     }
     const std::int64_t now = rt::MonotonicNs();
     monitor->Expire(now, [&](std::uint32_t seq) {
-      (void)log_q->Push({run_id, seq, 0, 0, 0, 0, 0, monitor->boot_id(), kLostClass, false, false});
+      if (!log_q->Push({run_id, seq, 0, 0, 0, 0, 0, monitor->boot_id(), kLostClass, false, false})) ++res.log_dropped;
       if (o.policy == MissingPolicy::kHold) return;
       ++res.failsafe_commands;
       const float tau = o.policy == MissingPolicy::kHover ? o.hover_tau : 0.0f;
       publish_command(run_id, seq, msg::COMMAND_FAILSAFE, 0.0f, 0.0f, tau, tau);
     });
     if (now >= next_stats) {
-      next_stats += stats_period_ns;
+      next_stats = now + stats_period_ns;  // after a stall, no burst of catch-up publishes
       if (have_run) publish_stats();
     }
   }
@@ -450,7 +458,9 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
                 r.jitter_ns * 1e-3, r.cpu_seconds, r.wall_seconds,
                 r.wall_seconds > 0 ? 100.0 * r.cpu_seconds / r.wall_seconds : 0.0);
   os << b;
-  if (!o.latency_log_path.empty()) os << "  latency log: " << o.latency_log_path << " (" << r.log_rows << " rows)\n";
+  if (!o.latency_log_path.empty())
+    os << "  latency log: " << o.latency_log_path << " (" << r.log_rows << " rows, " << r.log_dropped
+       << " dropped for a full queue)\n";
   return os.str();
 }
 
@@ -471,7 +481,7 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"dds_hop_out\": " << Json(r.dds_hop_out) << ",\n  \"rtt\": " << Json(r.rtt)
      << ",\n  \"fc_time\": " << Json(r.fc_time) << ",\n  \"network\": " << Json(r.network)
      << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
-     << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";
+     << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";
   return os.str();
 }
 

@@ -74,7 +74,8 @@ struct LoopStatsPod {
   std::uint64_t missed_deadlines = 0;
   std::uint64_t command_timeouts = 0;
   std::uint64_t commands_received = 0;
-  std::uint64_t frames_dropped = 0;
+  std::uint64_t frames_dropped = 0;   // frames the publisher queue could not take
+  std::uint64_t states_dropped = 0;   // ground-truth samples the publisher queue could not take
   SummaryPod wakeup_window, wakeup_total, compute_total;
   // Commands from DDS (HITL, lockstep), each at its first use:
   SummaryPod command_dds_back;    // rt_sim receive - command send (same host)

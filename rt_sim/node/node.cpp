@@ -158,9 +158,15 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   // every thread created from here on (Fast DDS's own receive, event and
   // discovery threads included) inherits it and keeps off the loop's CPU.
   // The loop thread gets the original mask back, then pins itself.
-  cpu_set_t original_mask;
-  CPU_ZERO(&original_mask);
-  pthread_getaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
+  struct MaskGuard {  // the caller gets its CPU mask back on every return
+    cpu_set_t mask;
+    MaskGuard() {
+      CPU_ZERO(&mask);
+      pthread_getaffinity_np(pthread_self(), sizeof mask, &mask);
+    }
+    ~MaskGuard() { pthread_setaffinity_np(pthread_self(), sizeof mask, &mask); }
+  } const caller_mask;
+  const cpu_set_t& original_mask = caller_mask.mask;
   rt::PinCurrentThread(o.publisher_cpu);
 
   std::string err;
@@ -243,6 +249,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   const double flight_from = loop->simulator().maneuver().ClimbEndTime();
   const double flight_to = o.loop.sim.maneuver.landing_time_s;
   bool touched = false;
+  bool metrics_gap = false;
 
   // Publisher: everything the loop hands over goes out, in order, until the
   // loop has finished and its queues are empty.
@@ -266,7 +273,8 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
         if (state_writer->Write(ToMsg(s))) ++states_published;
         if (truth) WriteTruthRow(truth, s);
         if (o.keep_truth) res.truth.push_back(s);
-        if (m_t.size() < n_steps) {
+        if (s.seq != m_t.size()) metrics_gap = true;  // a ground-truth sample was lost
+        if (m_t.size() < n_steps && !metrics_gap) {
           // The state after step seq, against the reference of step seq + 1
           // would be off by one: use the reference of the frame itself and
           // the state before the step, as the batch loop does.
@@ -378,14 +386,14 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   done.store(true, std::memory_order_release);
   loop->publish_signal().fetch_add(1, std::memory_order_release);
   loop->publish_signal().notify_all();
+  command_reader->Wake();
+  if (responder_reader) responder_reader->Wake();
   publisher.join();
   subscriber.join();
   if (responder.joinable()) responder.join();
-  command_reader->Wake();
   if (truth) std::fclose(truth);
-  pthread_setaffinity_np(pthread_self(), sizeof original_mask, &original_mask);
   const ManeuverParams& man = o.loop.sim.maneuver;
-  if (!m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9) {
+  if (!metrics_gap && !m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9) {
     res.metrics = ComputeMetrics(m_t, m_q, m_qref, m_u, man.metric_start_s, man.metric_end_s);
     res.metrics_valid = true;
   }
@@ -437,7 +445,8 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
   os << SummaryLine("wake-up latency", s.wakeup_total);
   os << SummaryLine("step compute   ", s.compute_total);
   os << "  overruns " << s.overruns << ", missed deadlines " << s.missed_deadlines << ", lockstep timeouts "
-     << s.command_timeouts << ", frames dropped " << s.frames_dropped << "\n";
+     << s.command_timeouts << ", frames dropped " << s.frames_dropped << ", ground-truth samples dropped "
+     << s.states_dropped << "\n";
   os << "  commands received " << s.commands_received << ", steps without any command " << s.no_command_steps
      << "\n  command age [steps]:";
   for (int i = 0; i < kCommandAgeBins; ++i) {
@@ -490,7 +499,7 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
   }
   os << ",\n  \"overruns\": " << s.overruns
      << ",\n  \"missed_deadlines\": " << s.missed_deadlines << ",\n  \"lockstep_timeouts\": " << s.command_timeouts
-     << ",\n  \"frames_dropped\": " << s.frames_dropped << ",\n  \"commands_received\": " << s.commands_received
+     << ",\n  \"frames_dropped\": " << s.frames_dropped << ",\n  \"states_dropped\": " << s.states_dropped << ",\n  \"commands_received\": " << s.commands_received
      << ",\n  \"no_command_steps\": " << s.no_command_steps << ",\n  \"command_age_hist\": [";
   for (int i = 0; i < kCommandAgeBins; ++i) os << (i ? ", " : "") << s.command_age_hist[static_cast<size_t>(i)];
   os << "],\n  \"frames_published\": " << r.frames_published << ",\n  \"states_published\": " << r.states_published

@@ -1,6 +1,7 @@
 #include "rt_loop.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "xvert/rt/clock.hpp"
 
@@ -30,6 +31,7 @@ RtLoop::RtLoop(const Config& c) : cfg_(c), sim_(c.sim) {
   }
   total_steps_ = c.max_steps > 0 ? std::min<std::int64_t>(c.max_steps, sim_.total_steps()) : sim_.total_steps();
   rate_hz_ = 1.0 / c.sim.dt_s;
+  period_ns_ = std::llround(c.sim.dt_s * 1e9);
   counters_.run_id = c.run_id;
   counters_.rate_hz = rate_hz_;
 }
@@ -165,19 +167,19 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
   s.command_age_steps = age;
   for (int i = 0; i < 4; ++i) s.q_ref[static_cast<size_t>(i)] = st.ref.q[i];
   if (have_command_) s.u_att = {command_.delta_a_rad, command_.delta_e_rad, command_.tau_r};
-  if (!states_.Push(s)) ++counters_.frames_dropped;
+  if (!states_.Push(s)) ++counters_.states_dropped;
 
   ++steps_;
   counters_.steps = static_cast<std::uint64_t>(steps_);
   counters_.sim_time_s = sim_.time_s();
+  // The ground truth and statistics ride on the next frame's wake-up: one
+  // futex wake per period, for the frame. The statistics' summaries are
+  // bounded work (histogram walks) done here, inside the measured time.
+  if (steps_ % cfg_.stats_period_steps == 0) PublishStats();
   const std::int64_t t1 = rt::MonotonicNs();
   compute_total_.Record(t1 - t0);
   // Overrun: the work of this period ended after the next period began.
-  if (tick && t1 > tick->deadline_ns + static_cast<std::int64_t>(1e9 * cfg_.sim.dt_s)) ++counters_.overruns;
-
-  // The ground truth and statistics ride on the next frame's wake-up: one
-  // futex wake per period, for the frame.
-  if (steps_ % cfg_.stats_period_steps == 0) PublishStats();
+  if (tick && t1 > tick->deadline_ns + period_ns_) ++counters_.overruns;
   return steps_ < total_steps_;
 }
 
@@ -194,7 +196,7 @@ LoopStatsPod RtLoop::Snapshot() const {
 
 void RtLoop::PublishStats() {
   const LoopStatsPod p = Snapshot();
-  (void)stats_.Push(p);  // a full stats queue drops the oldest news only
+  (void)stats_.Push(p);  // a full stats queue (a stalled publisher) drops this, the newest, snapshot
   wakeup_window_.Reset();
 }
 

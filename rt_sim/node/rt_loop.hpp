@@ -89,6 +89,7 @@ class RtLoop {
   std::int64_t total_steps_ = 0;
   std::int64_t steps_ = 0;
   double rate_hz_ = 0.0;
+  std::int64_t period_ns_ = 0;
 
   FrameQueue frames_;
   StateQueue states_;

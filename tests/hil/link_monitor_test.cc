@@ -80,6 +80,27 @@ TEST(LinkMonitor, RebootIsNoticedByBootIdOrLoopCounter) {
   EXPECT_EQ(m.counters().on_time, 5u);  // replies across a reboot still count
 }
 
+TEST(LinkMonitor, ReorderedAndDuplicatedRepliesAreNotReboots) {
+  LinkMonitor m;
+  for (std::uint32_t k = 0; k < 4; ++k) m.OnSent(k, 0);
+  m.OnReply(Reply(1, 7, 11), kMs);
+  EXPECT_FALSE(m.OnReply(Reply(0, 7, 10), kMs).reboot);  // older frame, older counter: reordered
+  EXPECT_FALSE(m.OnReply(Reply(1, 7, 11), kMs).reboot);  // duplicate
+  EXPECT_FALSE(m.OnReply(Reply(2, 7, 12), kMs).reboot);
+  EXPECT_TRUE(m.OnReply(Reply(3, 7, 0), kMs).reboot);    // newest frame, counter back: a reboot
+  EXPECT_EQ(m.counters().reboots, 1u);
+}
+
+TEST(LinkMonitor, AGapLongerThanTheWindowSettlesTheSkippedFramesAsLost) {
+  LinkMonitor m;
+  for (std::uint32_t k = 0; k < 10; ++k) m.OnSent(k, 0);
+  m.OnSent(10000, kMs);
+  m.Expire(1000 * kMs, [](std::uint32_t) {});
+  EXPECT_EQ(m.counters().lost, 11u);
+  EXPECT_EQ(m.counters().outstanding, 0u);
+  EXPECT_EQ(m.counters().frames_sent, 11u);
+}
+
 TEST(LinkMonitor, Rfc3550JitterOfAlternatingRoundTrips) {
   // |D| = 1 ms every time: J = J + (1 ms - J)/16 converges to 1 ms.
   LinkMonitor m;

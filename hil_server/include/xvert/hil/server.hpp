@@ -65,6 +65,7 @@ struct ServerResult {
   std::uint64_t send_failed = 0;
   std::uint64_t runs = 0;             // simulator runs seen (run_id changes)
   std::uint64_t log_rows = 0;
+  std::uint64_t log_dropped = 0;      // latency-log rows lost to a full queue (a stalled disk)
   std::uint64_t sensors_clamped = 0;  // frames with a sensor beyond the wire format's range
   double cpu_seconds = 0.0;           // process CPU time over the run
   double wall_seconds = 0.0;
