@@ -130,3 +130,27 @@ foreach(name udp_transport impairment)
   target_compile_options(link_${name}_test PRIVATE ${XVERT_WARNINGS})
   gtest_discover_tests(link_${name}_test DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# ===========================================================================
+# SocketCAN transport, pure core (xvert_can): the mapping of the FC-link
+# messages onto CAN / CAN FD frames and candump's log format, and their tests.
+#   drivers/include/xvert/link/can_mapping.hpp   fragmentation/reassembly (header-only,
+#                                                portable like protocol.hpp; spec CAN_MAPPING.md)
+#   drivers/include/xvert/link/candump_log.hpp   candump -l log writer and line parser
+#   drivers/src/candump_log.cpp
+#   tests/link/can_mapping_test.cc               GoogleTest: link_can_mapping_test
+#   tests/link/candump_log_test.cc               GoogleTest: link_candump_log_test
+# No CAN socket is needed: this machine's kernel has no AF_CAN. The log test
+# runs can-utils' log2asc and log2long when they are installed (skips if not).
+# ===========================================================================
+add_library(xvert_can STATIC src/candump_log.cpp)
+target_include_directories(xvert_can PUBLIC include)
+target_link_libraries(xvert_can PUBLIC xvert_link)
+target_compile_options(xvert_can PRIVATE ${XVERT_WARNINGS})
+
+foreach(name can_mapping candump_log)
+  add_executable(link_${name}_test ${XVERT_DRIVERS_ROOT}/tests/link/${name}_test.cc)
+  target_link_libraries(link_${name}_test PRIVATE xvert_can xvert_link GTest::gtest_main)
+  target_compile_options(link_${name}_test PRIVATE ${XVERT_WARNINGS})
+  gtest_discover_tests(link_${name}_test DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -7,7 +7,7 @@
 //       [--down-delay-ms D] [--down-jitter-ms J] [--down-jitter none|uniform|normal]
 //       [--down-loss P] [--down-dup P] [--down-reorder P] [--down-seed S]
 //       [--up-...  the same for the uplink]
-//       [--duration-s T] [--json-out FILE] [--cpu C] [--fifo PRIO]
+//       [--duration-s T] [--json-out FILE] [--cpu C] [--fifo PRIO] [--dma-latency US]
 //
 // Downlink: datagrams arriving on A (from --accept-from, default any source
 // on A's address family) go through the downlink Impairment and are sent on
@@ -81,6 +81,7 @@ struct Options {
   std::string json_out;
   int cpu = -1;
   int fifo = 0;
+  int dma_latency_us = -1;
 };
 
 bool ParseEndpoint(const std::string& text, std::string* address, std::uint16_t* port) {
@@ -225,6 +226,7 @@ int main(int argc, char** argv) {
   app.add_option("--json-out", o.json_out, "write the final counters as JSON to FILE");
   app.add_option("--cpu", o.cpu, "pin the relay thread to this CPU");
   app.add_option("--fifo", o.fifo, "SCHED_FIFO priority (1..99); 0: SCHED_OTHER")->check(CLI::Range(0, 99));
+  app.add_option("--dma-latency", o.dma_latency_us, "hold a /dev/cpu_dma_latency request (us) while relaying");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -276,7 +278,10 @@ int main(int argc, char** argv) {
   constexpr std::size_t kBufBytes = 2048;  // > kMaxPacketBytes: larger datagrams are seen whole and counted
   std::uint8_t buf[kBufBytes];
 
-  const std::string placement = ApplyPlacement(o.cpu, o.fifo);
+  xvert::rt::CpuLatencyRequest dma(o.dma_latency_us);
+  if (!dma.note().empty()) std::fprintf(stderr, "xvert_udp_impair: %s\n", dma.note().c_str());
+  std::string placement = ApplyPlacement(o.cpu, o.fifo);
+  if (dma.active()) placement += ", cpu_dma_latency " + std::to_string(dma.latency_us()) + " us";
   std::printf("xvert_udp_impair: listening %s:%u -> %s (forwarding from %s:%u); %s\n", o.listen_address.c_str(),
               listen->local_port(), o.forward_to.c_str(), o.listen_address.c_str(), forward->local_port(),
               placement.c_str());

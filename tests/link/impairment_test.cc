@@ -12,6 +12,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -267,6 +268,8 @@ struct JitterCase {
   double mean_tolerance_ms;  // about 5 standard errors of the mean over 20,000 packets
 };
 
+void PrintTo(const JitterCase& c, std::ostream* os) { *os << c.name; }
+
 class ImpairmentJitter : public ::testing::TestWithParam<JitterCase> {};
 
 TEST_P(ImpairmentJitter, SampleMeanAndSdMatchTheDistribution) {
@@ -404,6 +407,8 @@ struct BadImpairment {
   double ImpairmentConfig::*field;
   double value;
 };
+
+void PrintTo(const BadImpairment& c, std::ostream* os) { *os << c.name << " = " << c.value; }
 
 class ImpairmentValidate : public ::testing::TestWithParam<BadImpairment> {};
 

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <ctime>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -320,6 +321,8 @@ struct BadConfigCase {
   UdpConfig config;
   const char* expect_in_error;
 };
+
+void PrintTo(const BadConfigCase& c, std::ostream* os) { *os << c.name; }
 
 class UdpTransportBadConfig : public ::testing::TestWithParam<BadConfigCase> {};
 
