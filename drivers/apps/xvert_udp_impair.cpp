@@ -84,18 +84,6 @@ struct Options {
   int dma_latency_us = -1;
 };
 
-bool ParseEndpoint(const std::string& text, std::string* address, std::uint16_t* port) {
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos) return false;
-  *address = text.substr(0, colon);
-  in_addr a{};
-  if (inet_pton(AF_INET, address->c_str(), &a) != 1) return false;
-  char* end = nullptr;
-  const unsigned long p = std::strtoul(text.c_str() + colon + 1, &end, 10);
-  if (*end != '\0' || p == 0 || p > 65535) return false;
-  *port = static_cast<std::uint16_t>(p);
-  return true;
-}
 
 void AddDirectionOptions(CLI::App& app, const std::string& prefix, DirectionOptions* d) {
   app.add_option("--" + prefix + "-delay-ms", d->config.delay_ms, prefix + "link constant delay (ms)");
@@ -250,7 +238,7 @@ int main(int argc, char** argv) {
   listen_config.bind_port = o.listen_port;
   listen_config.peer_address = o.accept_from;  // empty: any source; replies go to the last one
   UdpConfig forward_config;
-  if (!ParseEndpoint(o.forward_to, &forward_config.peer_address, &forward_config.peer_port)) {
+  if (!xvert::link::ParseEndpoint(o.forward_to, &forward_config.peer_address, &forward_config.peer_port)) {
     return Fail("--forward-to '" + o.forward_to + "' is not IPv4 address:port");
   }
   forward_config.bind_address = o.listen_address;

@@ -83,18 +83,6 @@ struct Sample {
 };
 
 // "a.b.c.d:port".
-bool ParseEndpoint(const std::string& text, std::string* address, std::uint16_t* port) {
-  const auto colon = text.rfind(':');
-  if (colon == std::string::npos) return false;
-  *address = text.substr(0, colon);
-  in_addr a{};
-  if (inet_pton(AF_INET, address->c_str(), &a) != 1) return false;
-  char* end = nullptr;
-  const unsigned long p = std::strtoul(text.c_str() + colon + 1, &end, 10);
-  if (*end != '\0' || p == 0 || p > 65535) return false;
-  *port = static_cast<std::uint16_t>(p);
-  return true;
-}
 
 // Thread placement for the calling thread: SCHED_FIFO (with mlockall and
 // pinning) through xvert::rt when fifo > 0, else only pinning if asked.
@@ -235,7 +223,7 @@ void PrintLine(const char* name, const Percentiles& p) {
 int RunClient(const Options& o) {
   UdpConfig config;
   config.bind_address = o.bind;
-  if (!ParseEndpoint(o.to, &config.peer_address, &config.peer_port)) {
+  if (!xvert::link::ParseEndpoint(o.to, &config.peer_address, &config.peer_port)) {
     std::fprintf(stderr, "xvert_udp_pingpong: --to '%s' is not IPv4 address:port\n", o.to.c_str());
     return 2;
   }

@@ -1,6 +1,8 @@
 #include "xvert/link/udp_transport.hpp"
 
 #include <arpa/inet.h>
+
+#include <cstdlib>
 #include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -323,5 +325,21 @@ UdpTransport::Counters UdpTransport::counters() const {
 }
 
 std::string UdpTransport::last_reject() const { return std::string(last_reject_); }
+
+bool ParseEndpoint(const std::string& text, std::string* address, std::uint16_t* port, bool allow_zero_port) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos) return false;
+  const std::string addr = text.substr(0, colon);
+  in_addr a{};
+  if (inet_pton(AF_INET, addr.c_str(), &a) != 1) return false;
+  const char* digits = text.c_str() + colon + 1;
+  if (*digits == '\0') return false;
+  char* end = nullptr;
+  const unsigned long p = std::strtoul(digits, &end, 10);
+  if (*end != '\0' || p > 65535 || (p == 0 && !allow_zero_port)) return false;
+  *address = addr;
+  *port = static_cast<std::uint16_t>(p);
+  return true;
+}
 
 }  // namespace xvert::link

@@ -12,24 +12,6 @@
 #include "xvert/sim/config_io.hpp"
 #include "xvert/sim/trim.hpp"
 
-namespace {
-
-bool SplitHostPort(const std::string& s, std::string* host, std::uint16_t* port) {
-  const auto colon = s.rfind(':');
-  if (colon == std::string::npos) return false;
-  *host = s.substr(0, colon);
-  try {
-    const int p = std::stoi(s.substr(colon + 1));
-    if (p < 0 || p > 65535) return false;
-    *port = static_cast<std::uint16_t>(p);
-  } catch (...) {
-    return false;
-  }
-  return !host->empty();
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   namespace hil = xvert::hil;
   CLI::App app{"HIL server: DDS frames to the flight controller over UDP and its commands back, every exchange timed"};
@@ -85,8 +67,8 @@ int main(int argc, char** argv) {
                  double(o.monitor.late_after_ns) * 1e-6);
     return 2;
   }
-  if (!SplitHostPort(fc, &o.udp.peer_address, &o.udp.peer_port) ||
-      !SplitHostPort(bind, &o.udp.bind_address, &o.udp.bind_port)) {
+  if (!xvert::link::ParseEndpoint(fc, &o.udp.peer_address, &o.udp.peer_port) ||
+      !xvert::link::ParseEndpoint(bind, &o.udp.bind_address, &o.udp.bind_port, /*allow_zero_port=*/true)) {
     std::fprintf(stderr, "xvert_hil_server: --fc and --bind take address:port (got '%s', '%s')\n", fc.c_str(),
                  bind.c_str());
     return 2;

@@ -186,4 +186,8 @@ class UdpTransport {
   char last_reject_[160] = {};
 };
 
+// "a.b.c.d:port" (IPv4 dotted quad, port 1..65535; port 0 when allow_zero_port)
+// into its parts; false for anything else. Shared by the command lines.
+bool ParseEndpoint(const std::string& text, std::string* address, std::uint16_t* port, bool allow_zero_port = false);
+
 }  // namespace xvert::link
