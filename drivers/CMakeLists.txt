@@ -143,12 +143,12 @@ endforeach()
 # No CAN socket is needed: this machine's kernel has no AF_CAN. The log test
 # runs can-utils' log2asc and log2long when they are installed (skips if not).
 # ===========================================================================
-add_library(xvert_can STATIC src/candump_log.cpp)
+add_library(xvert_can STATIC src/candump_log.cpp src/can_transport.cpp)
 target_include_directories(xvert_can PUBLIC include)
 target_link_libraries(xvert_can PUBLIC xvert_link)
 target_compile_options(xvert_can PRIVATE ${XVERT_WARNINGS})
 
-foreach(name can_mapping candump_log)
+foreach(name can_mapping candump_log can_transport)
   add_executable(link_${name}_test ${XVERT_DRIVERS_ROOT}/tests/link/${name}_test.cc)
   target_link_libraries(link_${name}_test PRIVATE xvert_can xvert_link GTest::gtest_main)
   target_compile_options(link_${name}_test PRIVATE ${XVERT_WARNINGS})
