@@ -8,6 +8,7 @@ add_library(xvert_sim STATIC
   src/metrics.cpp
   src/closed_loop.cpp
   src/simulator.cpp
+  src/delay_model.cpp
   src/experiment.cpp
 )
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/config_io.cpp)

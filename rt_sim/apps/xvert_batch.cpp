@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   int seeds = 1;
   bool no_plots = false, no_noise = false;
+  double delay_ms = 0.0, delay_loss = 0.0;
   app.add_option("--vehicle", cfg.vehicle_path, "vehicle and sensor parameters (Appendix A)");
   app.add_option("--gains", cfg.gains_path, "gain preset (config/gains/*.yaml)");
   app.add_option("--maneuver", cfg.maneuver_path, "maneuver timing (config/maneuver_*.yaml)");
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder for CSV and PNG files");
   app.add_flag("--no-plots", no_plots, "do not draw the figures");
   app.add_flag("--no-noise", no_noise, "noise-free sensors");
+  app.add_option("--delay-ms", delay_ms, "replay a constant command delay (the command of step k applied from t_k + delay)")
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--delay-loss", delay_loss, "fraction of commands lost on the way")->check(CLI::Range(0.0, 0.99));
   CLI11_PARSE(app, argc, argv);
 
   sim::LoadedExperiment e;
@@ -56,6 +60,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_batch: %s\n", ex.what());
     return 2;
   }
+  const sim::DelayModel delay = delay_ms > 0.0 || delay_loss > 0.0
+                                    ? sim::DelayModel::Constant(delay_ms * 1e-3, delay_loss)
+                                    : sim::DelayModel::None();
   std::vector<ControllerKind> kinds;
   for (const auto& c : controllers) {
     ControllerKind k;
@@ -76,6 +83,7 @@ int main(int argc, char** argv) {
               e.maneuver.name.c_str(), e.maneuver.end_time_s, e.gains.name.c_str(), double(e.gains.dt_s),
               no_noise ? "off" : "on", static_cast<unsigned long long>(seed),
               seeds > 1 ? (" (+" + std::to_string(seeds - 1) + " more, averaged)").c_str() : "", e.config_hash.c_str());
+  if (delay.enabled()) std::printf("command path: %s (replayed in the closed loop)\n", delay.Describe().c_str());
   std::printf("trim: Omega_0 %.3f rad/s (paper %.3f), tau_t0 %.4f (paper %.3f), Omega_max %.3f rad/s (paper %.3f)\n",
               e.trim.omega0_radps, sim::paper::kOmega0, e.trim.tau_t0, sim::paper::kTauT0, e.trim.omega_max_radps,
               sim::paper::kOmegaMax);
@@ -97,6 +105,7 @@ int main(int argc, char** argv) {
       sim::SilSetup s = sim::MakeSilSetup(e, k, seed + static_cast<std::uint64_t>(i));
       s.noise = !no_noise;
       s.record = i == 0;
+      s.delay = delay;
       const sim::SilResult r = sim::RunSil(s);
       flew = flew && r.finite && !r.touched_ground_in_flight;
       min_h = std::min(min_h, r.min_height_in_flight_m);
@@ -119,6 +128,7 @@ int main(int argc, char** argv) {
       sim::SilSetup s = sim::MakeSilSetup(e, k, seed);
       s.noise = !no_noise;
       s.record = false;
+      s.delay = delay;
       const auto t0 = std::chrono::steady_clock::now();
       const sim::SilResult r = sim::RunSil(s);
       best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -5,6 +5,8 @@
 
 #include "xvert/sim/simulator.hpp"
 
+#include <random>
+
 namespace xvert::sim {
 
 SilResult RunSil(const SilSetup& s, const char** error) {
@@ -31,10 +33,54 @@ SilResult RunSil(const SilSetup& s, const char** error) {
   const double flight_from = sim.maneuver().ClimbEndTime();
   const double flight_to = s.maneuver.landing_time_s;
   res.min_height_in_flight_m = 1e300;
+
+  // The command path: commands in flight, by arrival time (delay replay).
+  struct InFlight {
+    std::int64_t k;
+    double arrive_s;
+    ctrl::Actuators act;
+    ctrl::ControlInputs u;
+  };
+  const bool delayed = s.delay.enabled();
+  std::vector<InFlight> in_flight;
+  in_flight.reserve(64);
+  std::mt19937_64 delay_rng(s.delay_seed);
+  std::int64_t applied_seq = -1;
+  ctrl::Actuators applied_act{};
+  ctrl::ControlInputs applied_u{};
+
   for (size_t k = 0; k < n; ++k) {
     const SensedStep& st = sim.Sense();
     const ctrl::FlightControllerOutput out = fc.Step(st.z.ToFloat(), st.ReferenceFloat());
     const StateVector& x = sim.state();
+
+    if (!delayed) {
+      applied_seq = static_cast<std::int64_t>(k);
+      applied_act = out.actuators;
+      applied_u = out.u;
+    } else {
+      const DelayModel::Sample d = s.delay.Draw(delay_rng);
+      if (d.lost) {
+        ++res.commands_lost;
+      } else {
+        in_flight.push_back({static_cast<std::int64_t>(k), st.t_s + d.delay_s, out.actuators, out.u});
+      }
+      // Everything arrived by now; the newest of it is applied (an older
+      // command arriving late never replaces a newer one).
+      for (size_t i = 0; i < in_flight.size();) {
+        if (in_flight[i].arrive_s <= st.t_s + 1e-12) {
+          if (in_flight[i].k > applied_seq) {
+            applied_seq = in_flight[i].k;
+            applied_act = in_flight[i].act;
+            applied_u = in_flight[i].u;
+          }
+          in_flight[i] = in_flight.back();
+          in_flight.pop_back();
+        } else {
+          ++i;
+        }
+      }
+    }
 
     if (st.t_s >= flight_from && st.t_s <= flight_to) {
       res.min_height_in_flight_m = std::min(res.min_height_in_flight_m, st.forces.lowest_point_height_m);
@@ -44,7 +90,7 @@ SilResult RunSil(const SilSetup& s, const char** error) {
     t_log.push_back(st.t_s);
     q_log.push_back({q[0], q[1], q[2], q[3]});
     qref_log.push_back({st.ref.q[0], st.ref.q[1], st.ref.q[2], st.ref.q[3]});
-    u_log.push_back({out.u.delta_a_rad, out.u.delta_e_rad, out.u.tau_r});
+    u_log.push_back({applied_u.delta_a_rad, applied_u.delta_e_rad, applied_u.tau_r});
     if (s.record) {
       StepRecord r;
       r.t_s = st.t_s;
@@ -52,15 +98,17 @@ SilResult RunSil(const SilSetup& s, const char** error) {
       r.ref = st.ref;
       r.z = st.z;
       r.est = out.estimate;
-      r.act = out.actuators;
-      r.u = out.u;
+      r.act = applied_act;
+      r.u = applied_u;
       r.contacts = st.forces.contacts;
       r.lowest_point_height_m = st.forces.lowest_point_height_m;
+      r.applied_seq = applied_seq;
       res.log.push_back(r);
     }
 
-    sim.Apply({out.actuators.delta_right_rad, out.actuators.delta_left_rad, out.actuators.tau_right,
-               out.actuators.tau_left});
+    // Before any command arrives the motors are off and the elevons centred.
+    sim.Apply({applied_act.delta_right_rad, applied_act.delta_left_rad, applied_act.tau_right,
+               applied_act.tau_left});
     ++res.steps;
     if (!sim.state().allFinite()) {
       res.finite = false;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/sim/delay_model.hpp"
 #include "xvert/sim/maneuver.hpp"
 #include "xvert/sim/metrics.hpp"
 #include "xvert/sim/model.hpp"
@@ -28,6 +29,9 @@ struct StepRecord {
   ctrl::ControlInputs u;
   int contacts = 0;
   double lowest_point_height_m = 0.0;
+  // The step whose command the plant applied over this step (this step's own
+  // without a delay model); -1 before any command arrived.
+  std::int64_t applied_seq = -1;
 };
 
 struct SilSetup {
@@ -39,6 +43,11 @@ struct SilSetup {
   bool noise = true;
   double max_substep_s = 0.0025;    // plant RK4 sub-step bound
   bool record = true;               // keep the per-step log
+  // The command path's delay, replayed: the command computed at step k
+  // arrives at t_k + delay (or never) and is applied from the first step at
+  // or after that, until a newer one arrives. None: applied at once.
+  DelayModel delay;
+  std::uint64_t delay_seed = 7;
 };
 
 struct SilResult {
@@ -48,6 +57,7 @@ struct SilResult {
   bool touched_ground_in_flight = false;  // contact between climb end and landing
   double min_height_in_flight_m = 0.0;    // lowest contact point over that span
   int steps = 0;
+  int commands_lost = 0;                  // commands the delay model lost
 };
 
 // Returns an error string in `error` (and an empty result) when the flight
