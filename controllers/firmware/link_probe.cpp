@@ -21,6 +21,7 @@
 // frames must be refused; it prints one line and exits 1 if not.
 #include <cstdint>
 
+#include "probe_params.hpp"
 #include "xvert/ctrl/flight_controller.hpp"
 #include "xvert/link/protocol.hpp"
 
@@ -32,22 +33,6 @@ using xvert::ctrl::FlightControllerOutput;
 using xvert::ctrl::FlightControllerParams;
 namespace link = xvert::link;
 
-// The vehicle values Configure() cannot default (Appendix A of the paper),
-// as in size_probe.cpp (whose ProbeParams is file-local).
-FlightControllerParams LinkProbeParams(ControllerKind kind) {
-  FlightControllerParams p;
-  p.kind = kind;
-  p.model.k_thrust = 1.0166e-6f;
-  p.model.k_torque = 7.867e-9f;
-  p.model.bnc_cx_m2 = 0.0122f;
-  p.model.bnc_cy_m2 = 0.0034f;
-  p.model.inertia_kgm2.m[0][0] = 3.0e-3f;
-  p.model.inertia_kgm2.m[1][1] = 6.2e-4f;
-  p.model.inertia_kgm2.m[2][2] = 3.5e-3f;
-  p.model.inertia_kgm2.m[0][2] = -14e-6f;
-  p.model.inertia_kgm2.m[2][0] = -14e-6f;
-  return p;
-}
 
 // Inputs: [acc x y z, gyr x y z, sonar, u_ref, pd_ref]; hover 1 m above ground.
 volatile float g_link_in[9] = {9.8065f, 0.0f, 0.0f, 0.05f, -0.02f, 0.01f, 1.0f, 0.0f, -1.0f};
@@ -65,7 +50,7 @@ struct LinkProbe {
   LinkProbe() { Run(); }
 
   void Run() {
-    fc.Configure(LinkProbeParams(static_cast<ControllerKind>(g_link_kind)));
+    fc.Configure(xvert::firmware::ProbeParams(static_cast<ControllerKind>(g_link_kind)));
 
     link::Downlink d;
     d.run_id = 1;

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 
+#include "probe_params.hpp"
 #include "xvert/ctrl/flight_controller.hpp"
 
 namespace {
@@ -27,22 +28,6 @@ using xvert::ctrl::FlightControllerParams;
 using xvert::ctrl::Reference;
 using xvert::ctrl::Sensors;
 
-// Defaults everywhere, plus the vehicle values Configure() cannot default
-// (Appendix A of the paper).
-FlightControllerParams ProbeParams(ControllerKind kind) {
-  FlightControllerParams p;
-  p.kind = kind;
-  p.model.k_thrust = 1.0166e-6f;
-  p.model.k_torque = 7.867e-9f;
-  p.model.bnc_cx_m2 = 0.0122f;
-  p.model.bnc_cy_m2 = 0.0034f;
-  p.model.inertia_kgm2.m[0][0] = 3.0e-3f;
-  p.model.inertia_kgm2.m[1][1] = 6.2e-4f;
-  p.model.inertia_kgm2.m[2][2] = 3.5e-3f;
-  p.model.inertia_kgm2.m[0][2] = -14e-6f;
-  p.model.inertia_kgm2.m[2][0] = -14e-6f;
-  return p;
-}
 
 // Inputs: [acc x y z, gyr x y z, sonar] and [u, w x y z, pd, q w x y z].
 // Initial values: at rest in hover (body x up), 1 m above the ground.
@@ -93,7 +78,7 @@ void WriteOutput(const FlightControllerOutput& o) {
 #if defined(__arm__)
 
 int main() {
-  g_config_error = g_fc.Configure(ProbeParams(static_cast<ControllerKind>(g_kind)));
+  g_config_error = g_fc.Configure(xvert::firmware::ProbeParams(static_cast<ControllerKind>(g_kind)));
   g_fc.Reset({g_ref[5], g_ref[6], g_ref[7], g_ref[8]}, g_z[6]);
   for (;;) {
     WriteOutput(g_fc.Step(ReadSensors(), ReadReference()));
@@ -184,7 +169,7 @@ int main() {
   const ControllerKind kinds[] = {ControllerKind::kBnc, ControllerKind::kNdi, ControllerKind::kIndi};
   for (ControllerKind kind : kinds) {
     FlightController fc;
-    if (const char* e = fc.Configure(ProbeParams(kind))) {
+    if (const char* e = fc.Configure(xvert::firmware::ProbeParams(kind))) {
       std::printf("size_probe: Configure() rejected parameter '%s' for %s\n", e, xvert::ctrl::ToString(kind));
       return 1;
     }

@@ -58,6 +58,7 @@
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/latency_histogram.hpp"
 #include "xvert/rt/realtime.hpp"
+#include "xvert/rt/stop_signal.hpp"
 
 namespace {
 
@@ -183,11 +184,8 @@ std::string ApplyPlacement(int cpu, int fifo) {
   (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   placement = "SCHED_OTHER";
   if (cpu >= 0) {
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    CPU_SET(cpu, &one);
-    const int rc = pthread_setaffinity_np(pthread_self(), sizeof one, &one);
-    placement += rc == 0 ? ", cpu " + std::to_string(cpu) : ", unpinned (cpu " + std::to_string(cpu) + " refused)";
+    placement += xvert::rt::PinCurrentThread(cpu) ? ", cpu " + std::to_string(cpu)
+                                                  : ", unpinned (cpu " + std::to_string(cpu) + " refused)";
   } else {
     placement += ", unpinned";
   }

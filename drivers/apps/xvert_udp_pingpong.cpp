@@ -49,6 +49,7 @@
 #include "xvert/link/udp_transport.hpp"
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/realtime.hpp"
+#include "xvert/rt/stop_signal.hpp"
 
 namespace {
 
@@ -101,11 +102,8 @@ std::string ApplyPlacement(int cpu, int fifo) {
   }
   placement = "SCHED_OTHER";
   if (cpu >= 0) {
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    CPU_SET(cpu, &one);
-    const int rc = pthread_setaffinity_np(pthread_self(), sizeof one, &one);
-    placement += rc == 0 ? ", cpu " + std::to_string(cpu) : ", unpinned (cpu " + std::to_string(cpu) + " refused)";
+    placement += xvert::rt::PinCurrentThread(cpu) ? ", cpu " + std::to_string(cpu)
+                                                  : ", unpinned (cpu " + std::to_string(cpu) + " refused)";
   } else {
     placement += ", unpinned";
   }
