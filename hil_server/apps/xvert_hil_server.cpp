@@ -54,6 +54,8 @@ int main(int argc, char** argv) {
     o.dds.initial_peers = peers.empty() ? rig.initial_peers : peers;
     o.dds.participant_name = "xvert_hil_server";
     o.cpu = cpu >= -1 ? cpu : rig.dds_cpu;
+    o.rig_name = rig.name;
+    o.rate_hz = rig.rate_hz;
     const double period_ms = 1000.0 / rig.rate_hz;
     o.monitor.late_after_ns = static_cast<std::int64_t>((late_ms > 0.0 ? late_ms : period_ms) * 1e6);
     o.hover_tau = static_cast<float>(xvert::sim::SolveHoverTrim(xvert::sim::VehicleModel(v)).tau_t0);

@@ -142,6 +142,11 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       res.error = o.latency_log_path + ": cannot open for writing";
       return res;
     }
+    // One comment line of metadata, then the header (readers that take '#'
+    // as a comment, e.g. pandas' comment='#', skip the first).
+    std::fprintf(log, "# xvert latency log v1; rig %s; partition %s; rate_hz %g; late_ms %g; lost_ms %g\n",
+                 o.rig_name.empty() ? "-" : o.rig_name.c_str(), o.dds.partition.c_str(), o.rate_hz,
+                 double(o.monitor.late_after_ns) * 1e-6, double(o.monitor.lost_after_ns) * 1e-6);
     std::fputs("run_id,seq,send_ns,rx_ns,rtt_ns,fc_ns,network_ns,class,out_of_order,boot_id,kernel_timestamp\n", log);
   }
 

@@ -43,6 +43,10 @@ struct ServerOptions {
   bool reliable_streams = false;   // frames and commands RELIABLE, for lockstep runs (dds::Qos::kLockstep)
   float hover_tau = 0.8316f;       // tau_t0 of the trim, for kHover
   std::string latency_log_path;    // CSV, one row per exchange; empty: none
+  // Named in the latency log's first line, so that a tool reading the log
+  // (hil_tune) can refuse one from another rig or loop rate.
+  std::string rig_name;
+  double rate_hz = 0.0;
   std::string report_json_path;
   double duration_s = 0.0;         // 0: until stopped
   double stats_period_s = 1.0;
