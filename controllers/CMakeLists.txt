@@ -35,7 +35,7 @@ function(xvert_controllers_host_tools)
 
   if(TARGET xvert_udp AND TARGET xvert_link)
     add_executable(xvert_fc_emulator ${src}/fc_emulator.cpp)
-    target_link_libraries(xvert_fc_emulator PRIVATE xvert_sim xvert_rt xvert_udp xvert_link CLI11::CLI11)
+    target_link_libraries(xvert_fc_emulator PRIVATE xvert_sim xvert_rt xvert_udp xvert_can xvert_link CLI11::CLI11)
     target_compile_definitions(xvert_fc_emulator PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_compile_options(xvert_fc_emulator PRIVATE ${XVERT_WARNINGS})
     set_target_properties(xvert_fc_emulator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${bin})

@@ -135,7 +135,7 @@ endforeach()
 # SocketCAN transport, pure core (xvert_can): the mapping of the FC-link
 # messages onto CAN / CAN FD frames and candump's log format, and their tests.
 #   drivers/include/xvert/link/can_mapping.hpp   fragmentation/reassembly (header-only,
-#                                                portable like protocol.hpp; spec CAN_MAPPING.md)
+#                                                portable like protocol.hpp; spec PROTOCOL.md, "CAN mapping")
 #   drivers/include/xvert/link/candump_log.hpp   candump -l log writer and line parser
 #   drivers/src/candump_log.cpp
 #   tests/link/can_mapping_test.cc               GoogleTest: link_can_mapping_test
@@ -154,3 +154,19 @@ foreach(name can_mapping candump_log can_transport)
   target_compile_options(link_${name}_test PRIVATE ${XVERT_WARNINGS})
   gtest_discover_tests(link_${name}_test DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# ===========================================================================
+# CAN link on top of the mapping (issue 7): both directions' reassembly by
+# identifier, and a candump log as a frame source, and their test.
+#   drivers/include/xvert/link/can_link.hpp        CanMessageReceiver (header-only, portable)
+#   drivers/include/xvert/link/candump_replay.hpp  CandumpReplay: a log's frames in file order
+#   drivers/src/candump_replay.cpp
+#   tests/link/can_link_test.cc                    GoogleTest: link_can_link_test (reads
+#                                                  tests/link/data/replay_handwritten.log)
+# ===========================================================================
+target_sources(xvert_can PRIVATE src/candump_replay.cpp)
+add_executable(link_can_link_test ${XVERT_DRIVERS_ROOT}/tests/link/can_link_test.cc)
+target_link_libraries(link_can_link_test PRIVATE xvert_can xvert_link GTest::gtest_main)
+target_compile_options(link_can_link_test PRIVATE ${XVERT_WARNINGS})
+target_compile_definitions(link_can_link_test PRIVATE XVERT_SOURCE_DIR="${XVERT_DRIVERS_ROOT}")
+gtest_discover_tests(link_can_link_test DISCOVERY_TIMEOUT 60)

@@ -87,14 +87,15 @@ bool CanTransport::Send(const CanFrame& f) {
     n = write(fd_, &frame, CAN_MTU);  // a can_frame is the head of a canfd_frame
   }
   if (n < 0) {
-    ++counters_.send_failed;
+    last_send_errno_.store(errno, std::memory_order_relaxed);
+    send_failed_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
-  ++counters_.sent;
+  sent_.fetch_add(1, std::memory_order_relaxed);
   return true;
 }
 
-bool CanTransport::Receive(CanFrame* f, std::int64_t* rx_mono_ns) {
+bool CanTransport::Receive(CanFrame* f, std::int64_t* rx_mono_ns, bool* kernel_timestamp) {
   canfd_frame frame{};
   iovec iov{&frame, sizeof frame};
   alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
@@ -107,11 +108,11 @@ bool CanTransport::Receive(CanFrame* f, std::int64_t* rx_mono_ns) {
   const std::int64_t mono = Now(CLOCK_MONOTONIC);
   const std::int64_t real = Now(CLOCK_REALTIME);
   if (n < 0) {
-    if (errno != EAGAIN && errno != EWOULDBLOCK) ++counters_.receive_errors;
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) receive_errors_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
   if (n != static_cast<ssize_t>(CAN_MTU) && n != static_cast<ssize_t>(CANFD_MTU)) {
-    ++counters_.receive_errors;
+    receive_errors_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
   f->fd = n == static_cast<ssize_t>(CANFD_MTU);
@@ -119,6 +120,7 @@ bool CanTransport::Receive(CanFrame* f, std::int64_t* rx_mono_ns) {
   f->len = frame.len > 64 ? 64 : frame.len;
   std::memcpy(f->data, frame.data, f->len);
   *rx_mono_ns = mono;
+  if (kernel_timestamp != nullptr) *kernel_timestamp = false;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
       timespec ts{};
@@ -126,10 +128,13 @@ bool CanTransport::Receive(CanFrame* f, std::int64_t* rx_mono_ns) {
       // The stamp is on CLOCK_REALTIME: move it onto the monotonic clock.
       const std::int64_t stamp = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
       const std::int64_t converted = stamp - (real - mono);
-      if (converted <= mono) *rx_mono_ns = converted;
+      if (converted <= mono) {
+        *rx_mono_ns = converted;
+        if (kernel_timestamp != nullptr) *kernel_timestamp = true;
+      }
     }
   }
-  ++counters_.received;
+  received_.fetch_add(1, std::memory_order_relaxed);
   return true;
 }
 

@@ -1,4 +1,4 @@
-// candump log format: see candump_log.hpp and CAN_MAPPING.md, "Logging".
+// candump log format: see candump_log.hpp and drivers/PROTOCOL.md, "Logging and replay".
 #include "xvert/link/candump_log.hpp"
 
 #include <cinttypes>

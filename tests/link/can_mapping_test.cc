@@ -1,5 +1,5 @@
 // Tests of the CAN mapping of the FC-link messages
-// (drivers/include/xvert/link/can_mapping.hpp, spec drivers/CAN_MAPPING.md):
+// (drivers/include/xvert/link/can_mapping.hpp, spec drivers/PROTOCOL.md, "CAN mapping"):
 // round trips in both variants, and loss, duplication, reordering and
 // corruption of fragments, which must be counted and never yield a wrong
 // message.
@@ -126,7 +126,7 @@ Reassembler::Counters Counts(std::uint64_t complete, std::uint64_t dropped, std:
 }
 
 // ---------------------------------------------------------------------------
-// Geometry, written out from CAN_MAPPING.md.
+// Geometry, written out from PROTOCOL.md, "CAN mapping".
 
 TEST(CanMapping, FrameCountsAndLengthsAsDocumented) {
   Bytes down(96), up(84);

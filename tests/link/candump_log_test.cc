@@ -199,7 +199,7 @@ TEST(CandumpLog, MalformedLinesGiveOneLineErrors) {
 
 // ---------------------------------------------------------------------------
 // can-utils reading a log the project wrote: a downlink as 14 classic frames
-// and an uplink as 2 FD frames (CAN_MAPPING.md).
+// and an uplink as 2 FD frames (PROTOCOL.md, "CAN mapping").
 
 std::string RunCommand(const std::string& cmd, int* status) {
   std::string out;

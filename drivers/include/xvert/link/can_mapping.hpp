@@ -1,6 +1,6 @@
 // Mapping of the FC-link messages (protocol.hpp: downlink 96 B, uplink 84 B)
 // onto CAN frames, for a SocketCAN transport. Specification:
-// drivers/CAN_MAPPING.md. Two variants:
+// drivers/PROTOCOL.md, "CAN mapping". Two variants:
 //
 //   classic CAN: 8-byte frames = 1 header byte + 7 message bytes; the downlink
 //                takes 14 frames (the last one 6 bytes), the uplink 12.
@@ -39,7 +39,7 @@ inline constexpr std::uint32_t kCanEffFlag = 0x80000000u;
 inline constexpr std::uint32_t kCanSffMask = 0x000007FFu;
 inline constexpr std::uint32_t kCanEffMask = 0x1FFFFFFFu;
 
-// Identifiers (CAN_MAPPING.md, "Identifiers"): a rig's base id is even, so
+// Identifiers (PROTOCOL.md, "Identifiers"): a rig's base id is even, so
 // that one filter (id = base, mask = kCanRigFilterMask) admits exactly
 // base + 0 (downlink) and base + 1 (uplink).
 inline constexpr std::uint32_t kCanDefaultBaseId = 0x120u;
@@ -141,7 +141,7 @@ class Reassembler {
  public:
   enum class Result : std::uint8_t { kIncomplete, kComplete, kRejected };
 
-  // Counts per cause (CAN_MAPPING.md, "Reassembly"). A rejected frame
+  // Counts per cause (PROTOCOL.md, "Reassembly"). A rejected frame
   // increments exactly one of the last four.
   struct Counters {
     std::uint64_t complete = 0;               // messages reassembled

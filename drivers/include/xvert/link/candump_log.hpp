@@ -10,7 +10,7 @@
 // The timestamp is CLOCK_REALTIME seconds with exactly 6 decimals. Data are
 // uppercase hex byte pairs (the reader also takes lowercase and the '.'
 // separators of cansend's syntax). can-utils' sprint_canframe / candump.c
-// are the reference; CAN_MAPPING.md, "Logging", has the details. Remote
+// are the reference; PROTOCOL.md, "Logging and replay", has the details. Remote
 // (RTR) and error frames are not part of the FC link: the reader rejects
 // them with an error rather than inventing data.
 //
