@@ -44,6 +44,9 @@ PACKAGES=(
   libgtest-dev googletest libgmock-dev libbenchmark-dev libnlopt-cxx-dev
   # DDS: Fast DDS 2.9 and its IDL code generator
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  # a second DDS implementation for the interoperability test: Cyclone DDS
+  # (library, headers, CMake package; idlc is in cyclonedds-tools)
+  cyclonedds-dev cyclonedds-tools
   # rig tools: cyclictest, candump/canplayer, ip (netns/veth)
   rt-tests can-utils iproute2
   # Cortex-M0+ cross toolchain (scripts/firmware_size.sh)

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <condition_variable>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <new>
@@ -17,6 +18,7 @@
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -26,6 +28,9 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
+#include <fastdds/rtps/builtin/data/ReaderProxyData.h>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -169,6 +174,99 @@ bool ConfigureTransports(const DdsConfig& c, fdds::DomainParticipantQos* q, std:
 
 namespace detail {
 
+// Keeps DdsConfig::track_discovery's list, from the participant listener's
+// discovery callbacks (Fast DDS's own threads). Only discovery callbacks are
+// taken (status mask none), so no reader's or writer's status is stolen.
+class DiscoveryListener final : public fdds::DomainParticipantListener {
+ public:
+  explicit DiscoveryListener(std::string partition) : partition_(std::move(partition)) {}
+
+  void on_participant_discovery(fdds::DomainParticipant* self, frtps::ParticipantDiscoveryInfo&& info) override {
+    if (self && info.info.m_guid.guidPrefix == self->guid().guidPrefix) return;
+    const std::string key = Hex(info.info.m_guid.guidPrefix);
+    std::lock_guard<std::mutex> lock(mutex_);
+    switch (info.status) {
+      case frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
+      case frtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT:
+        participants_[key].name = info.info.m_participantName.to_string();
+        break;
+      case frtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
+      case frtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
+        participants_.erase(key);
+        break;
+    }
+  }
+  void on_publisher_discovery(fdds::DomainParticipant* self, frtps::WriterDiscoveryInfo&& info) override {
+    if (self && info.info.guid().guidPrefix == self->guid().guidPrefix) return;
+    OnEndpoint(info.info.guid(), info.info.topicName().to_string(), info.info.m_qos.m_partition.names(), true,
+               info.status == frtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant* self, frtps::ReaderDiscoveryInfo&& info) override {
+    if (self && info.info.guid().guidPrefix == self->guid().guidPrefix) return;
+    OnEndpoint(info.info.guid(), info.info.topicName().to_string(), info.info.m_qos.m_partition.names(), false,
+               info.status == frtps::ReaderDiscoveryInfo::REMOVED_READER);
+  }
+
+  std::vector<DiscoveredParticipant> Snapshot() const {
+    std::vector<DiscoveredParticipant> out;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [prefix, p] : participants_) {
+      if (p.endpoints.empty()) continue;  // another rig's, or not yet announced
+      DiscoveredParticipant d{p.name, prefix, {}, {}};
+      for (const auto& [guid, e] : p.endpoints) (e.writer ? d.writes : d.reads).push_back(e.topic);
+      for (auto* v : {&d.writes, &d.reads}) {
+        std::sort(v->begin(), v->end());
+        v->erase(std::unique(v->begin(), v->end()), v->end());
+      }
+      out.push_back(std::move(d));
+    }
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+      return a.name != b.name ? a.name < b.name : a.guid_prefix < b.guid_prefix;
+    });
+    return out;
+  }
+
+ private:
+  struct Endpoint {
+    std::string topic;
+    bool writer = false;
+  };
+  struct Remote {
+    std::string name;
+    std::map<std::string, Endpoint> endpoints;  // by entity id
+  };
+
+  static std::string Hex(const frtps::GuidPrefix_t& p) {
+    static constexpr char kDigits[] = "0123456789abcdef";
+    std::string s;
+    for (const auto b : p.value) {
+      s += kDigits[(b >> 4) & 0xF];
+      s += kDigits[b & 0xF];
+    }
+    return s;
+  }
+  void OnEndpoint(const frtps::GUID_t& guid, std::string topic, const std::vector<std::string>& partitions,
+                  bool writer, bool removed) {
+    const bool here = partitions.empty() ? partition_.empty()
+                                         : std::find(partitions.begin(), partitions.end(), partition_) != partitions.end();
+    const std::string key = Hex(guid.guidPrefix);
+    char id[16];
+    std::snprintf(id, sizeof id, "%02x%02x%02x%02x", guid.entityId.value[0], guid.entityId.value[1],
+                  guid.entityId.value[2], guid.entityId.value[3]);
+    std::lock_guard<std::mutex> lock(mutex_);
+    Remote& r = participants_[key];  // an endpoint may be reported before its participant's name
+    if (removed || !here) {
+      r.endpoints.erase(id);
+    } else {
+      r.endpoints[id] = {std::move(topic), writer};
+    }
+  }
+
+  const std::string partition_;
+  mutable std::mutex mutex_;
+  std::map<std::string, Remote> participants_;  // by GUID prefix
+};
+
 struct ParticipantImpl {
   DdsConfig config;
   fdds::DomainParticipant* participant = nullptr;
@@ -176,6 +274,8 @@ struct ParticipantImpl {
   fdds::Subscriber* subscriber = nullptr;
   fdds::DataWriterQos writer_qos[3];
   fdds::DataReaderQos reader_qos[3];
+  // Outlives `participant` (deleted in the destructor's body, before members).
+  std::unique_ptr<DiscoveryListener> discovery;
 
   std::mutex mutex;  // guards topics and entity creation
   std::map<std::string, fdds::Topic*, std::less<>> topics;
@@ -195,6 +295,14 @@ struct ParticipantImpl {
   // creating the topic on first use. Caller holds mutex.
   fdds::Topic* GetTopic(std::string_view name, TypeFactory factory, std::string* error) {
     fdds::TypeSupport type(factory());
+    // Matching is by type name (the types of one IDL). No XTypes type
+    // information or type object goes out with discovery: Cyclone DDS 0.10
+    // rejects the whole announcement of an endpoint whose TYPE_INFORMATION
+    // Fast DDS 2.9 writes for a type with an enum (ActuatorCommand), so a
+    // reader of another vendor would never see that writer
+    // (tests/interop/cyclone_interop.sh).
+    type->auto_fill_type_information(false);
+    type->auto_fill_type_object(false);
     const std::string type_name = type.get_type_name();
     if (participant->find_type(type_name).empty() && type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
       SetError(error, "cannot register type " + type_name);
@@ -376,7 +484,9 @@ std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::s
 
   auto impl = std::make_shared<detail::ParticipantImpl>();
   impl->config = config;
-  impl->participant = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), pqos);
+  if (config.track_discovery) impl->discovery = std::make_unique<detail::DiscoveryListener>(config.partition);
+  impl->participant = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), pqos,
+                                                  impl->discovery.get(), fdds::StatusMask::none());
   if (!impl->participant) {
     SetError(error, "cannot create a DDS participant on domain " + std::to_string(config.domain_id) +
                         " (the Fast DDS log says why)");
@@ -444,6 +554,10 @@ Participant::Participant(std::shared_ptr<detail::ParticipantImpl> impl) noexcept
 Participant::~Participant() = default;
 
 const DdsConfig& Participant::config() const noexcept { return impl_->config; }
+
+std::vector<DiscoveredParticipant> Participant::Discovered() const {
+  return impl_->discovery ? impl_->discovery->Snapshot() : std::vector<DiscoveredParticipant>{};
+}
 
 detail::WriterImplPtr Participant::MakeWriterImpl(std::string_view topic_name, detail::TypeFactory factory, Qos q,
                                                   std::string* error) noexcept try {

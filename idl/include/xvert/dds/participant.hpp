@@ -74,6 +74,21 @@ struct DdsConfig {
   // a port, participant indices 0 to 3 of that host are tried. Empty:
   // multicast discovery (239.255.0.1) only.
   std::vector<std::string> initial_peers;
+  // true: the participant keeps a list of the other participants it has
+  // discovered, with the topics each writes and reads in this partition
+  // (Participant::Discovered), for monitors. The rig's own processes leave
+  // it off.
+  bool track_discovery = false;
+};
+
+// A remote participant as discovered (DdsConfig::track_discovery). Removed
+// when it leaves cleanly, or when its lease expires (the participant
+// profile's leaseDuration, 10 s) if it vanishes.
+struct DiscoveredParticipant {
+  std::string name;                 // its participant name, e.g. "xvert_hil_server"
+  std::string guid_prefix;          // 24 hex digits: tells two processes of one name apart
+  std::vector<std::string> writes;  // topics it writes in this partition, sorted
+  std::vector<std::string> reads;   // topics it reads in this partition, sorted
 };
 
 // T's generated TopicDataType, canonical topic name and QoS. Defined for the
@@ -246,6 +261,11 @@ class Participant {
   }
 
   const DdsConfig& config() const noexcept;
+
+  // The other participants discovered so far on this domain that have
+  // endpoints in this partition, sorted by name (empty unless
+  // config.track_discovery); their endpoints in other partitions are left out.
+  std::vector<DiscoveredParticipant> Discovered() const;
 
  private:
   explicit Participant(std::shared_ptr<detail::ParticipantImpl> impl) noexcept;

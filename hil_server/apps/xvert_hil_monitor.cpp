@@ -1,0 +1,364 @@
+// xvert_hil_monitor: watches a running rig from nothing but its DDS domain
+// and partition. Subscribes to the six rig topics, and once a second shows
+// the frame and command rates (its own receipt counts), the FC link's
+// counts, RTT percentiles and jitter (LinkStats), the simulator loop's
+// overruns and wake-up latency (LoopStats), the attitude error against the
+// reference, and who is connected: the DDS participants discovered in the
+// partition with the topics they write and read, and a verdict per source
+// (simulator, HIL server, FC). The verdicts are re-evaluated every 100 ms;
+// when the simulator or the FC goes silent or comes back, a report is
+// printed at once (and the once-a-second rhythm restarts from it), so an FC
+// that stops answering shows within fc_silent_ms + 0.1 s.
+//
+//   xvert_hil_monitor [--rig config/rig.yaml] [--domain N] [--partition P]
+//                     [--json] [--record DIR] [--duration S] [--no-shm] [--peer IP]...
+//
+// Output: a terminal block per second (the screen is cleared first when
+// stdout is a terminal), or with --json one JSON object per line: "event"
+// "tick" (once a second), "change" (a verdict changed) or "final" (at exit).
+// --record DIR writes DIR/<topic>.csv for the six topics, one row per
+// sample with every field, written by a thread of its own through a bounded
+// queue (rows that do not fit are counted, never block the reader); the
+// files are flushed and closed at exit.
+//
+// Exit status: 0; 2 on a bad option or a DDS set-up failure; 1 if the
+// recorder lost rows or could not write.
+#include <time.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cinttypes>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "xvert/dds/participant.hpp"
+#include "xvert/hil/monitor.hpp"
+#include "xvert/hil/monitor_csv.hpp"
+#include "xvert/msg/topics.hpp"
+#include "xvert/rt/stop_signal.hpp"
+#include "xvert/sim/config_io.hpp"
+
+namespace {
+
+using namespace xvert;  // in a .cpp only
+
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+constexpr std::int64_t kPollNs = 10'000'000;      // readers drained every 10 ms
+constexpr std::int64_t kCheckNs = 100'000'000;    // verdicts re-evaluated every 100 ms
+constexpr std::int64_t kReportNs = kNsPerS;       // one report a second
+// Reader depth of the 200 Hz topics: 1.28 s of samples, far more than the
+// 10 ms between drains, so that the monitor's own delays cost no sample.
+constexpr int kPeriodicDepth = 256;
+// Record mode: batches (one per topic per drain) waiting for the writer
+// thread; 6000 is about 10 s of backlog (a stalled disk), then rows drop.
+constexpr std::size_t kMaxQueuedBatches = 6000;
+
+std::int64_t MonoNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
+void SleepNs(std::int64_t ns) {
+  const timespec ts{static_cast<time_t>(ns / kNsPerS), static_cast<long>(ns % kNsPerS)};
+  nanosleep(&ts, nullptr);
+}
+
+// Writes the CSV files of --record on its own thread.
+class Recorder {
+ public:
+  ~Recorder() { Close(); }
+
+  bool Open(const std::string& dir, std::string* error) {
+    for (std::size_t i = 0; i < hil::kMonTopics; ++i) {
+      const auto t = static_cast<hil::MonTopic>(i);
+      const std::string path = dir + "/" + hil::TopicName(t) + ".csv";
+      files_[i] = std::fopen(path.c_str(), "w");
+      if (!files_[i]) {
+        *error = path + ": cannot open for writing";
+        return false;
+      }
+      std::fprintf(files_[i], "%s\n", hil::CsvHeader(t).c_str());
+    }
+    thread_ = std::thread([this] { Run(); });
+    return true;
+  }
+
+  // Hands one batch of rows over; never blocks on the disk.
+  void Push(hil::MonTopic t, std::string rows, std::uint64_t n_rows) {
+    if (rows.empty()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (queue_.size() >= kMaxQueuedBatches) {
+        dropped_rows_ += n_rows;
+        return;
+      }
+      queue_.push_back({t, std::move(rows), n_rows});
+    }
+    cv_.notify_one();
+  }
+
+  // Writes what is queued, flushes and closes the files.
+  void Close() {
+    if (thread_.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_ = true;
+      }
+      cv_.notify_one();
+      thread_.join();
+    }
+    for (std::FILE*& f : files_) {
+      if (!f) continue;
+      if (std::fclose(f) != 0) write_failed_ = true;
+      f = nullptr;
+    }
+  }
+
+  std::uint64_t rows() const { return rows_; }
+  std::uint64_t dropped_rows() const { return dropped_rows_; }
+  bool write_failed() const { return write_failed_; }
+
+ private:
+  struct Batch {
+    hil::MonTopic topic;
+    std::string rows;
+    std::uint64_t n_rows;
+  };
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait(lock, [this] { return done_ || !queue_.empty(); });
+      if (queue_.empty() && done_) return;
+      Batch b = std::move(queue_.front());
+      queue_.pop_front();
+      lock.unlock();
+      std::FILE* f = files_[static_cast<std::size_t>(b.topic)];
+      if (std::fwrite(b.rows.data(), 1, b.rows.size(), f) != b.rows.size()) write_failed_ = true;
+      rows_ += b.n_rows;
+      lock.lock();
+    }
+  }
+
+  std::array<std::FILE*, hil::kMonTopics> files_{};
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Batch> queue_;
+  bool done_ = false;
+  std::atomic<std::uint64_t> rows_{0}, dropped_rows_{0};
+  std::atomic<bool> write_failed_{false};
+};
+
+// The six readers, drained into the aggregator (and the recorder).
+struct Readers {
+  std::unique_ptr<dds::Reader<msg::SensorFrame>> frames;
+  std::unique_ptr<dds::Reader<msg::ActuatorCommand>> commands;
+  std::unique_ptr<dds::Reader<msg::VehicleState>> states;
+  std::unique_ptr<dds::Reader<msg::FcTelemetry>> telemetry;
+  std::unique_ptr<dds::Reader<msg::LoopStats>> loop_stats;
+  std::unique_ptr<dds::Reader<msg::LinkStats>> link_stats;
+
+  std::array<int, hil::kMonTopics> Matched() const {
+    return {frames->matched(),    commands->matched(),   states->matched(),
+            telemetry->matched(), loop_stats->matched(), link_stats->matched()};
+  }
+};
+
+template <class T>
+std::unique_ptr<dds::Reader<T>> MakeReader(dds::Participant& p, int depth, std::string* err) {
+  return p.MakeReader<T>(dds::MsgTraits<T>::kTopic, dds::MsgTraits<T>::kQos, err, depth);
+}
+
+template <class T, class OnSample>
+void Drain(dds::Reader<T>& r, hil::MonTopic topic, Recorder* rec, OnSample on_sample) {
+  T m;
+  std::string rows;
+  std::uint64_t n = 0;
+  while (r.Take(&m)) {
+    const std::int64_t rx = MonoNs();
+    on_sample(m, rx);
+    if (rec) {
+      hil::AppendCsvRow(m, rx, &rows);
+      ++n;
+    }
+  }
+  if (rec) rec->Push(topic, std::move(rows), n);
+}
+
+void DrainAll(Readers& r, hil::MonitorAggregator& agg, Recorder* rec) {
+  using hil::MonTopic;
+  Drain(*r.frames, MonTopic::kSensorFrame, rec, [&](const auto& m, std::int64_t t) { agg.OnFrame(m, t); });
+  Drain(*r.commands, MonTopic::kActuatorCommand, rec, [&](const auto& m, std::int64_t t) { agg.OnCommand(m, t); });
+  Drain(*r.states, MonTopic::kVehicleState, rec, [&](const auto& m, std::int64_t t) { agg.OnState(m, t); });
+  Drain(*r.telemetry, MonTopic::kFcTelemetry, rec, [&](const auto& m, std::int64_t t) { agg.OnTelemetry(m, t); });
+  Drain(*r.loop_stats, MonTopic::kLoopStats, rec, [&](const auto& m, std::int64_t t) { agg.OnLoopStats(m, t); });
+  Drain(*r.link_stats, MonTopic::kLinkStats, rec, [&](const auto& m, std::int64_t t) { agg.OnLinkStats(m, t); });
+}
+
+// A verdict change worth an early report: a source going silent or coming back.
+bool SilenceChanged(const hil::SourceVerdict& before, const hil::SourceVerdict& now) {
+  return (before.state == hil::Liveness::kSilent) != (now.state == hil::Liveness::kSilent);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Monitor a running xvert rig from its DDS topics (rates, link, loop, attitude, who is connected)"};
+  std::string rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
+  std::string partition, record_dir, qos;
+  int domain = -1;
+  bool json = false, no_shm = false;
+  double duration_s = 0.0, fc_silent_ms = 250.0;
+  std::vector<std::string> peers;
+  app.add_option("--rig", rig_path, "rig settings: the default domain, partition, QoS file, transports");
+  app.add_option("--domain", domain, "override the rig's DDS domain")->check(CLI::Range(0, 232));
+  app.add_option("--partition", partition, "override the rig's DDS partition");
+  app.add_option("--qos", qos, "Fast DDS XML profiles (default: the rig's)");
+  app.add_flag("--json", json, "one JSON object per line, once a second (and at once when a verdict changes)");
+  app.add_option("--record", record_dir, "write every sample of every topic to DIR/<topic>.csv (DIR must exist)");
+  app.add_option("--duration", duration_s, "stop after S seconds (0: until SIGINT or SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS (no shared memory, no data sharing)");
+  app.add_option("--peer", peers, "DDS unicast discovery peer, ip or ip:port (repeatable)");
+  app.add_option("--fc-silent-ms", fc_silent_ms, "the FC is not answering after this long without a reply")
+      ->check(CLI::Range(10.0, 10000.0));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  dds::DdsConfig cfg;
+  try {
+    const sim::RigParams rig = sim::LoadRig(rig_path);
+    cfg.domain_id = domain >= 0 ? domain : rig.domain_id;
+    cfg.partition = partition.empty() ? rig.partition : partition;
+    cfg.qos_file = qos.empty() ? rig.qos_file : qos;
+    cfg.shared_memory = rig.shared_memory && !no_shm;
+    cfg.initial_peers = peers.empty() ? rig.initial_peers : peers;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "xvert_hil_monitor: %s\n", e.what());
+    return 2;
+  }
+  cfg.participant_name = "xvert_hil_monitor";
+  cfg.track_discovery = true;
+  hil::MonitorConfig mcfg;
+  mcfg.fc_silent_after_ns = static_cast<std::int64_t>(fc_silent_ms * 1e6);
+  mcfg.stream_silent_after_ns = std::max(mcfg.stream_silent_after_ns, mcfg.fc_silent_after_ns);
+  std::string err;
+  if (!mcfg.Validate(&err)) {
+    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+    return 2;
+  }
+
+  // Fast DDS logs to stdout by default; stdout is for the reports.
+  {
+    namespace fl = eprosima::fastdds::dds;
+    fl::Log::ClearConsumers();
+    auto to_stderr = std::make_unique<fl::StdoutErrConsumer>();
+    to_stderr->stderr_threshold(fl::Log::Kind::Info);
+    fl::Log::RegisterConsumer(std::move(to_stderr));
+  }
+  const std::atomic<bool>& stop = rt::InstallStopSignalHandlers();
+
+  std::unique_ptr<Recorder> recorder;
+  if (!record_dir.empty()) {
+    recorder = std::make_unique<Recorder>();
+    if (!recorder->Open(record_dir, &err)) {
+      std::fprintf(stderr, "xvert_hil_monitor: --record: %s\n", err.c_str());
+      return 2;
+    }
+  }
+
+  auto participant = dds::Participant::Create(cfg, &err);
+  if (!participant) {
+    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+    return 2;
+  }
+  Readers r;
+  r.frames = MakeReader<msg::SensorFrame>(*participant, kPeriodicDepth, &err);
+  if (r.frames) r.commands = MakeReader<msg::ActuatorCommand>(*participant, kPeriodicDepth, &err);
+  if (r.commands) r.states = MakeReader<msg::VehicleState>(*participant, kPeriodicDepth, &err);
+  if (r.states) r.telemetry = MakeReader<msg::FcTelemetry>(*participant, kPeriodicDepth, &err);
+  if (r.telemetry) r.loop_stats = MakeReader<msg::LoopStats>(*participant, 0, &err);
+  if (r.loop_stats) r.link_stats = MakeReader<msg::LinkStats>(*participant, 0, &err);
+  if (!r.link_stats) {
+    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+    return 2;
+  }
+
+  const bool tty = isatty(STDOUT_FILENO) == 1;
+  const std::int64_t start = MonoNs();
+  const std::int64_t end = duration_s > 0.0 ? start + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
+  hil::MonitorAggregator agg(mcfg, start);
+  hil::MonitorContext ctx;
+  ctx.domain_id = cfg.domain_id;
+  ctx.partition = cfg.partition;
+
+  auto report = [&](std::int64_t now, const char* event) {
+    hil::MonitorSnapshot s = agg.Snapshot(now);
+    const auto matched = r.Matched();
+    for (std::size_t i = 0; i < hil::kMonTopics; ++i) s.streams[i].writers = matched[i];
+    ctx.peers.clear();
+    for (const dds::DiscoveredParticipant& d : participant->Discovered())
+      ctx.peers.push_back({d.name, d.guid_prefix, d.writes, d.reads});
+    if (json) {
+      std::printf("%s\n", hil::MonitorJson(ctx, s, event).c_str());
+    } else {
+      if (tty) std::fputs("\033[H\033[2J", stdout);
+      std::printf("%s\n", hil::FormatMonitor(ctx, s).c_str());
+    }
+    std::fflush(stdout);
+    agg.CloseWindow(now);
+  };
+
+  std::int64_t next_report = start + kReportNs, next_check = start + kCheckNs;
+  hil::SourceVerdict sim_v = agg.Simulator(start), fc_v = agg.Fc(start);
+  for (;;) {
+    const std::int64_t now = MonoNs();
+    if (stop.load() || now >= end) break;
+    DrainAll(r, agg, recorder.get());
+    if (now >= next_check) {
+      next_check = now + kCheckNs;
+      const hil::SourceVerdict s = agg.Simulator(now), f = agg.Fc(now);
+      const bool changed = SilenceChanged(sim_v, s) || SilenceChanged(fc_v, f);
+      sim_v = s;
+      fc_v = f;
+      if (changed) {
+        report(now, "change");
+        next_report = now + kReportNs;
+      }
+    }
+    if (now >= next_report) {
+      report(now, "tick");
+      // After a stall, one report now and the next a second later (no burst).
+      next_report = std::max(next_report + kReportNs, now + kReportNs / 2);
+    }
+    SleepNs(kPollNs);
+  }
+  DrainAll(r, agg, recorder.get());
+  report(MonoNs(), "final");
+
+  int rc = 0;
+  if (recorder) {
+    recorder->Close();
+    std::fprintf(stderr, "xvert_hil_monitor: recorded %" PRIu64 " rows in %s (dropped %" PRIu64 ")%s\n",
+                 recorder->rows(), record_dir.c_str(), recorder->dropped_rows(),
+                 recorder->write_failed() ? "; WRITE FAILED" : "");
+    if (recorder->dropped_rows() > 0 || recorder->write_failed()) rc = 1;
+  }
+  return rc;
+}
