@@ -37,10 +37,20 @@ add_library(xvert_rt STATIC
   src/rt/realtime.cpp
   src/rt/run_metadata.cpp
   src/rt/stop_signal.cpp
+  src/rt/rotating_file.cpp
+  src/rt/process_memory.cpp
 )
 target_include_directories(xvert_rt PUBLIC include)
 target_link_libraries(xvert_rt PUBLIC Threads::Threads)
 target_compile_options(xvert_rt PRIVATE ${XVERT_WARNINGS})
+# The revision recorded in every run's metadata (at configure time).
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty --abbrev=12
+                OUTPUT_VARIABLE XVERT_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT XVERT_GIT_REVISION)
+  set(XVERT_GIT_REVISION unknown)
+endif()
+set_source_files_properties(src/rt/run_metadata.cpp PROPERTIES
+                            COMPILE_DEFINITIONS XVERT_GIT_REVISION="${XVERT_GIT_REVISION}")
 # zlib only to read /proc/config.gz for the preemption model; optional.
 find_package(ZLIB QUIET)
 if(ZLIB_FOUND)
@@ -59,7 +69,7 @@ target_compile_options(xvert_alloc_counter PRIVATE ${XVERT_WARNINGS})
 # glob, which links xvert_sim only, does not pick them up).
 find_package(GTest REQUIRED)
 include(GoogleTest)
-foreach(name spsc_queue latency_histogram clock periodic_timer realtime run_metadata alloc_counter)
+foreach(name spsc_queue latency_histogram clock periodic_timer realtime run_metadata alloc_counter rotating_file)
   if(EXISTS ${PROJECT_SOURCE_DIR}/tests/rt/${name}_test.cc)
     add_executable(rt_${name}_test ${PROJECT_SOURCE_DIR}/tests/rt/${name}_test.cc)
     target_link_libraries(rt_${name}_test PRIVATE xvert_rt GTest::gtest_main)

@@ -4,9 +4,20 @@
 # first cyclictest (rt-tests), then xvert_rt_sim in SIL real-time mode. Prints
 # both distributions and the ratio of rt_sim's p99 to cyclictest's p99
 # (target: at most 1.2).
-#   scripts/rt_latency_compare.sh [duration_s=60] [cpu=1] [priority=80]
+#   scripts/rt_latency_compare.sh [duration_s=60] [cpu=1] [priority=80] [--out DIR]
+# --out DIR keeps both distributions there (cyclictest.hist, cyclictest.txt,
+# rt_sim_wakeup.json) for scripts/report.py's wake-up plot.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+KEEP=""
+ARGS=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) KEEP=$2; shift 2 ;;
+    *) ARGS+=("$1"); shift ;;
+  esac
+done
+set -- "${ARGS[@]+"${ARGS[@]}"}"
 D=${1:-60}
 CPU=${2:-1}
 PRIO=${3:-80}
@@ -23,6 +34,12 @@ cyclictest -m -p "$PRIO" -i 5000 -a "$CPU" -t 1 -D "${D}s" -q -h 100000 --histfi
 echo "[compare] xvert_rt_sim --mode sil --duration $D --priority $PRIO --cpu $CPU" >&2
 "$ROOT/build/rt_sim/xvert_rt_sim" --mode sil --duration "$D" --priority "$PRIO" --cpu "$CPU" --quiet \
   --partition "latency_compare_$$" --report-json "$OUT/rt.json" >"$OUT/rt.txt"
+if [ -n "$KEEP" ]; then
+  mkdir -p "$KEEP"
+  cp "$OUT/cyclic.hist" "$KEEP/cyclictest.hist"
+  cp "$OUT/cyclic.txt" "$KEEP/cyclictest.txt"
+  cp "$OUT/rt.json" "$KEEP/rt_sim_wakeup.json"
+fi
 
 /usr/bin/python3 - "$OUT/cyclic.hist" "$OUT/rt.json" "$D" "$CPU" "$PRIO" <<'PY'
 import json, sys

@@ -7,6 +7,8 @@
 // hold), lockstep (waits, with a timeout, for the command answering each
 // frame: deterministic). SIGINT/SIGTERM end the run cleanly: the report and
 // every log are written, nothing queued is lost.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <random>
@@ -64,6 +66,21 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_option("--wait-readers", wait_readers, "wait (10 s at most) for this many frame readers before starting");
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "override the rig's lockstep timeout");
+  bool soak = false;
+  double summary_every_s = 0.0, truth_max_mb = 0.0, linger_s = -1.0;
+  int truth_keep = 4;
+  std::string summary_jsonl;
+  app.add_flag("--soak", soak,
+               "fly the maneuver again and again, back to back, until --duration (or a signal), with tracking "
+               "metrics per repetition");
+  app.add_option("--summary-every-s", summary_every_s, "a soak summary line every S seconds (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--summary-jsonl", summary_jsonl, "the soak summaries (and repetitions) as JSON lines here");
+  app.add_option("--truth-max-mb", truth_max_mb, "rotate the ground-truth CSV at this size [MiB] (0: never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--truth-keep", truth_keep, "rotated ground-truth CSVs kept")->check(CLI::Range(0, 1000));
+  app.add_option("--linger-s", linger_s,
+                 "after the loop, keep counting commands this long (default: 0.5 s with --soak, else 0)");
   CLI11_PARSE(app, argc, argv);
 
   sim::LoadedExperiment e;
@@ -98,6 +115,13 @@ int main(int argc, char** argv) {
   o.wait_for_readers = wait_readers;
   o.loop.stats_period_steps = static_cast<std::int64_t>(std::lround(loop_rate));
   if (duration_s > 0.0) o.loop.max_steps = static_cast<std::int64_t>(std::lround(duration_s * loop_rate));
+  o.loop.sim.repeat_maneuver = soak;
+  if (summary_every_s > 0.0)
+    o.loop.summary_period_steps = std::max<std::int64_t>(1, std::lround(summary_every_s * loop_rate));
+  o.summary_jsonl_path = summary_jsonl;
+  o.truth_max_bytes = static_cast<std::uint64_t>(truth_max_mb * 1024.0 * 1024.0);
+  o.truth_keep = truth_keep;
+  o.linger_s = linger_s >= 0.0 ? linger_s : (soak ? 0.5 : 0.0);
   o.realtime.priority = priority > 0 ? priority : rig.priority;
   o.realtime.cpu = cpu >= -1 ? cpu : rig.cpu;
   o.realtime.lock_memory = rig.lock_memory;

@@ -83,6 +83,12 @@ struct LoopStatsPod {
   SummaryPod frame_to_command;    // command receive - its frame's send: the whole loop out and back
   std::array<std::uint64_t, kCommandAgeBins> command_age_hist{};
   std::uint64_t no_command_steps = 0;
+  // Soak summaries (RtLoop::Config::summary_period_steps): set on the
+  // snapshot that closes a summary window, with that window's distributions
+  // (not on the wire).
+  bool summary = false;
+  bool final_window = false;  // the last, partial window, after the loop ended
+  SummaryPod wakeup_summary_window, compute_summary_window, frame_to_command_summary_window;
 };
 
 }  // namespace xvert::sim::node

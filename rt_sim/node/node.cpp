@@ -12,6 +12,8 @@
 
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
+#include "xvert/rt/process_memory.hpp"
+#include "xvert/rt/rotating_file.hpp"
 #include "xvert/rt/stop_signal.hpp"
 #include "xvert_msgs.h"
 
@@ -115,22 +117,133 @@ CommandPod FromMsg(const msg::ActuatorCommand& m) {
 }
 
 
-void WriteTruthHeader(std::FILE* f) {
-  std::fputs(
-      "seq,sim_time_s,pn_m,pe_m,pd_m,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps,q0,q1,q2,q3,omega_r_radps,"
-      "omega_l_radps,contacts,applied_cmd_seq,command_age_steps\n",
-      f);
-}
+constexpr const char* kTruthHeader =
+    "seq,sim_time_s,pn_m,pe_m,pd_m,u_mps,v_mps,w_mps,p_radps,q_radps,r_radps,q0,q1,q2,q3,omega_r_radps,"
+    "omega_l_radps,contacts,applied_cmd_seq,command_age_steps,qref0,qref1,qref2,qref3,delta_a_rad,delta_e_rad,"
+    "tau_r\n";
 
-void WriteTruthRow(std::FILE* f, const StatePod& s) {
-  std::fprintf(f,
+void WriteTruthRow(rt::RotatingFile& f, const StatePod& s) {
+  char row[768];
+  const int n = std::snprintf(row, sizeof row,
                "%" PRIu64 ",%.3f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-               "%.17g,%.17g,%u,%" PRIu64 ",%" PRId64 "\n",
+               "%.17g,%.17g,%u,%" PRIu64 ",%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                s.seq, s.sim_time_s, s.p_ned_m[0], s.p_ned_m[1], s.p_ned_m[2], s.v_body_mps[0], s.v_body_mps[1],
                s.v_body_mps[2], s.w_body_radps[0], s.w_body_radps[1], s.w_body_radps[2], s.q[0], s.q[1], s.q[2],
                s.q[3], s.omega_rotor_radps[0], s.omega_rotor_radps[1], unsigned(s.contacts), s.applied_cmd_seq,
-               s.command_age_steps);
+               s.command_age_steps, s.q_ref[0], s.q_ref[1], s.q_ref[2], s.q_ref[3], double(s.u_att[0]),
+               double(s.u_att[1]), double(s.u_att[2]));
+  if (n > 0) (void)f.Write(row, std::min(sizeof row - 1, static_cast<size_t>(n)));
 }
+
+std::string SummaryJson(const SummaryPod& s);
+
+// Soak summaries: one window's counts (the difference of two cumulative
+// snapshots) and distributions, beside the whole run's.
+struct SummaryWriter {
+  std::FILE* jsonl = nullptr;
+  std::uint64_t index = 0;
+  std::int64_t t0_ns = 0;
+  std::int64_t last_ns = 0;
+  LoopStatsPod prev;
+  std::uint64_t prev_frames = 0, prev_taken = 0;
+
+  static std::string Counts(const LoopStatsPod& c, const LoopStatsPod& p, std::uint64_t frames,
+                            std::uint64_t taken) {
+    std::ostringstream os;
+    os << "\"steps\": " << c.steps - p.steps << ", \"frames_published\": " << frames
+       << ", \"commands_taken\": " << taken << ", \"commands_received\": " << c.commands_received - p.commands_received
+       << ", \"no_command_steps\": " << c.no_command_steps - p.no_command_steps
+       << ", \"command_timeouts\": " << c.command_timeouts - p.command_timeouts
+       << ", \"overruns\": " << c.overruns - p.overruns << ", \"missed_deadlines\": " << c.missed_deadlines - p.missed_deadlines
+       << ", \"frames_dropped\": " << c.frames_dropped - p.frames_dropped
+       << ", \"states_dropped\": " << c.states_dropped - p.states_dropped << ", \"command_age_hist\": [";
+    for (int i = 0; i < kCommandAgeBins; ++i) {
+      const auto b = static_cast<size_t>(i);
+      os << (i ? ", " : "") << c.command_age_hist[b] - p.command_age_hist[b];
+    }
+    os << "]";
+    return os.str();
+  }
+
+  void Write(const LoopStatsPod& st, bool final_window, std::uint64_t frames, std::uint64_t taken,
+             const RepetitionStats& reps) {
+    const std::int64_t now = rt::MonotonicNs();
+    const rt::ProcessMemory mem = rt::ReadProcessMemory();
+    const LoopStatsPod zero{};
+    const double age0 = st.steps > prev.steps ? 100.0 * double(st.command_age_hist[0] - prev.command_age_hist[0]) /
+                                                    double(st.steps - prev.steps)
+                                              : 0.0;
+    std::fprintf(stderr,
+                 "[rt_sim] summary %" PRIu64 "%s: %.0f s, steps %" PRIu64 " (total %" PRIu64 "), frames %" PRIu64
+                 ", commands %" PRIu64 ", timeouts %" PRIu64 ", overruns %" PRIu64 ", missed %" PRIu64
+                 " | wake-up [us] window p50 %.0f p99 %.0f p99.9 %.0f max %.0f, total p99 %.0f max %.0f | frame->command "
+                 "p50 %.0f p99 %.0f | age 0: %.1f %% | RSS %.1f MiB | repetitions %" PRIu64 "\n",
+                 index, final_window ? " (final)" : "", double(now - last_ns) * 1e-9, st.steps - prev.steps, st.steps,
+                 frames - prev_frames, st.commands_received - prev.commands_received,
+                 st.command_timeouts - prev.command_timeouts, st.overruns - prev.overruns,
+                 st.missed_deadlines - prev.missed_deadlines, double(st.wakeup_summary_window.p50_ns) * 1e-3,
+                 double(st.wakeup_summary_window.p99_ns) * 1e-3, double(st.wakeup_summary_window.p999_ns) * 1e-3,
+                 double(st.wakeup_summary_window.max_ns) * 1e-3, double(st.wakeup_total.p99_ns) * 1e-3,
+                 double(st.wakeup_total.max_ns) * 1e-3, double(st.frame_to_command_summary_window.p50_ns) * 1e-3,
+                 double(st.frame_to_command_summary_window.p99_ns) * 1e-3, age0, double(mem.rss_kib) / 1024.0,
+                 reps.completed);
+    if (jsonl) {
+      std::ostringstream os;
+      os.precision(9);
+      os << "{\"process\": \"rt_sim\", \"type\": \"summary\", \"index\": " << index
+         << ", \"final\": " << (final_window ? "true" : "false") << ", \"unix_s\": " << std::fixed
+         << double(rt::RealtimeNs()) * 1e-9 << std::defaultfloat
+         << ", \"elapsed_s\": " << double(now - t0_ns) * 1e-9 << ", \"window_s\": " << double(now - last_ns) * 1e-9
+         << ", \"sim_time_s\": " << st.sim_time_s << ", \"rss_kib\": " << mem.rss_kib
+         << ", \"hwm_kib\": " << mem.hwm_kib << ",\n \"window\": {"
+         << Counts(st, prev, frames - prev_frames, taken - prev_taken)
+         << ", \"wakeup\": " << SummaryJson(st.wakeup_summary_window)
+         << ", \"compute\": " << SummaryJson(st.compute_summary_window)
+         << ", \"frame_to_command\": " << SummaryJson(st.frame_to_command_summary_window) << "},\n \"total\": {"
+         << Counts(st, zero, frames, taken) << ", \"wakeup\": " << SummaryJson(st.wakeup_total)
+         << ", \"compute\": " << SummaryJson(st.compute_total)
+         << ", \"frame_to_command\": " << SummaryJson(st.frame_to_command) << "},\n \"repetitions\": {\"completed\": "
+         << reps.completed << ", \"valid\": " << reps.valid << ", \"ground_contact\": " << reps.ground_contact
+         << ", \"last_rms_q_mean\": " << reps.last.rms_q_mean << ", \"last_mu_mean\": " << reps.last.mu_mean
+         << ", \"worst_rms_q_mean\": " << reps.rms_q_mean_worst << "}}";
+      std::string line = os.str();
+      // One object per line (JSON Lines): the breaks above are for the source only.
+      for (char& c : line) {
+        if (c == '\n') c = ' ';
+      }
+      line += '\n';
+      std::fputs(line.c_str(), jsonl);
+      std::fflush(jsonl);
+    }
+    ++index;
+    last_ns = now;
+    prev = st;
+    prev_frames = frames;
+    prev_taken = taken;
+  }
+
+  void WriteRepetition(std::uint64_t rep, bool valid, const TrackingMetrics& m, bool touched) {
+    if (valid) {
+      std::fprintf(stderr,
+                   "[rt_sim] repetition %" PRIu64 ": RMS_q %.4f %.4f %.4f mean %.4f; mu %.4f %.4f %.4f mean %.4f; "
+                   "ground contact in flight: %s\n",
+                   rep, m.rms_q[0], m.rms_q[1], m.rms_q[2], m.rms_q_mean, m.mu[0], m.mu[1], m.mu[2], m.mu_mean,
+                   touched ? "YES" : "no");
+    } else {
+      std::fprintf(stderr, "[rt_sim] repetition %" PRIu64 ": no metrics (a ground-truth sample was lost)\n", rep);
+    }
+    if (!jsonl) return;
+    std::ostringstream os;
+    os << "{\"process\": \"rt_sim\", \"type\": \"repetition\", \"repetition\": " << rep
+       << ", \"unix_s\": " << std::fixed << double(rt::RealtimeNs()) * 1e-9 << std::defaultfloat
+       << ", \"valid\": " << (valid ? "true" : "false") << ", \"rms_q\": [" << m.rms_q[0] << ", " << m.rms_q[1]
+       << ", " << m.rms_q[2] << "], \"rms_q_mean\": " << m.rms_q_mean << ", \"mu\": [" << m.mu[0] << ", " << m.mu[1]
+       << ", " << m.mu[2] << "], \"mu_mean\": " << m.mu_mean
+       << ", \"ground_contact_in_flight\": " << (touched ? "true" : "false") << "}\n";
+    std::fputs(os.str().c_str(), jsonl);
+    std::fflush(jsonl);
+  }
+};
 
 void PrintProgress(const LoopStatsPod& p, std::int64_t total_steps) {
   std::fprintf(stderr,
@@ -224,21 +337,40 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     return res;
   }
 
-  std::FILE* truth = nullptr;
-  if (!o.truth_csv_path.empty()) {
-    truth = std::fopen(o.truth_csv_path.c_str(), "w");
-    if (!truth) {
-      res.error = o.truth_csv_path + ": cannot open for writing";
+  rt::RotatingFile truth_file;
+  const bool truth = !o.truth_csv_path.empty();
+  if (truth) {
+    rt::RotatingFile::Options to;
+    to.path = o.truth_csv_path;
+    to.max_bytes = o.truth_max_bytes;
+    to.keep = o.truth_keep;
+    to.preamble = kTruthHeader;
+    if (!truth_file.Open(to, &err)) {
+      res.error = err;
       return res;
     }
-    WriteTruthHeader(truth);
   }
-  if (o.keep_truth) res.truth.reserve(static_cast<size_t>(loop->total_steps()));
+  if (o.keep_truth && !loop->simulator().repeats()) res.truth.reserve(static_cast<size_t>(loop->total_steps()));
+  SummaryWriter summary;
+  const bool summaries = o.loop.summary_period_steps > 0;
+  if (summaries && !o.summary_jsonl_path.empty()) {
+    summary.jsonl = std::fopen(o.summary_jsonl_path.c_str(), "w");
+    if (!summary.jsonl) {
+      res.error = o.summary_jsonl_path + ": cannot open for writing";
+      return res;
+    }
+  }
 
-  std::atomic<bool> done{false};
+  std::atomic<bool> done{false}, subscriber_done{false};
+  std::atomic<std::uint64_t> commands_taken{0};
   std::uint64_t frames_published = 0, states_published = 0, responder_commands = 0;
-  // For the tracking metrics: bounded by the run's length.
-  const auto n_steps = static_cast<size_t>(loop->total_steps());
+  // For the tracking metrics: bounded by the run's length, or by one
+  // repetition of a repeating maneuver (each repetition gets its own).
+  const Simulator& simulator = loop->simulator();
+  const bool repeat = simulator.repeats();
+  const std::uint64_t rep_steps = static_cast<std::uint64_t>(simulator.repetition_steps());
+  const auto n_steps = static_cast<size_t>(repeat ? simulator.repetition_steps() : loop->total_steps());
+  const ManeuverParams& man = o.loop.sim.maneuver;
   std::vector<double> m_t;
   std::vector<std::array<double, 4>> m_q, m_qref;
   std::vector<std::array<double, 3>> m_u;
@@ -261,6 +393,21 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     StatePod s;
     LoopStatsPod st;
     std::array<double, 4> last_q{M_SQRT1_2, 0.0, M_SQRT1_2, 0.0};  // resting on the tail
+    if (repeat) {
+      // The per-repetition metrics' working memory (ComputeMetrics' own
+      // buffers, from this thread's heap) is faulted in now, not at the end
+      // of the first repetition: after warm-up the resident size stays flat.
+      m_t.resize(n_steps);
+      m_q.resize(n_steps);
+      m_qref.resize(n_steps);
+      m_u.resize(n_steps);
+      (void)ComputeMetrics(m_t, m_q, m_qref, m_u, man.metric_start_s, man.metric_end_s);
+      m_t.clear();
+      m_q.clear();
+      m_qref.clear();
+      m_u.clear();
+    }
+    summary.t0_ns = summary.last_ns = rt::MonotonicNs();
     for (;;) {
       const bool finishing = done.load(std::memory_order_acquire);
       bool any = false;
@@ -271,26 +418,59 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       while (loop->states_out().Pop(&s)) {
         any = true;
         if (state_writer->Write(ToMsg(s))) ++states_published;
-        if (truth) WriteTruthRow(truth, s);
+        if (truth) WriteTruthRow(truth_file, s);
         if (o.keep_truth) res.truth.push_back(s);
-        if (s.seq != m_t.size()) metrics_gap = true;  // a ground-truth sample was lost
+        const std::uint64_t k_rep = repeat ? s.seq % rep_steps : s.seq;  // the step within its repetition
+        if (k_rep != m_t.size()) metrics_gap = true;  // a ground-truth sample was lost
+        // The time of the step within its repetition (the run's own time
+        // when the maneuver does not repeat, exactly as the batch loop has it).
+        const double t_step = repeat ? double(k_rep) * o.loop.sim.dt_s : s.sim_time_s - o.loop.sim.dt_s;
         if (m_t.size() < n_steps && !metrics_gap) {
           // The state after step seq, against the reference of step seq + 1
           // would be off by one: use the reference of the frame itself and
           // the state before the step, as the batch loop does.
-          m_t.push_back(s.sim_time_s - o.loop.sim.dt_s);
+          m_t.push_back(t_step);
           m_q.push_back(last_q);
           m_qref.push_back(s.q_ref);
           m_u.push_back({double(s.u_att[0]), double(s.u_att[1]), double(s.u_att[2])});
         }
         last_q = s.q;
-        const double t_step = s.sim_time_s - o.loop.sim.dt_s;
         if (t_step >= flight_from && t_step <= flight_to && s.contacts > 0) touched = true;
+        if (repeat && k_rep == rep_steps - 1) {
+          // A repetition ends: its metrics, then a fresh record (the
+          // vectors keep their capacity: no allocation after the first).
+          RepetitionStats& rs = res.repetitions;
+          const bool valid = !metrics_gap && !m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9;
+          TrackingMetrics m;
+          if (valid) {
+            m = ComputeMetrics(m_t, m_q, m_qref, m_u, man.metric_start_s, man.metric_end_s);
+            ++rs.valid;
+            rs.rms_q_mean_sum += m.rms_q_mean;
+            rs.mu_mean_sum += m.mu_mean;
+            rs.rms_q_mean_worst = std::max(rs.rms_q_mean_worst, m.rms_q_mean);
+            rs.mu_mean_worst = std::max(rs.mu_mean_worst, m.mu_mean);
+            rs.last = m;
+          }
+          if (touched) ++rs.ground_contact;
+          ++rs.completed;
+          if (summaries) summary.WriteRepetition(rs.completed, valid, m, touched);
+          m_t.clear();
+          m_q.clear();
+          m_qref.clear();
+          m_u.clear();
+          metrics_gap = false;
+          touched = false;
+        }
       }
       while (loop->stats_out().Pop(&st)) {
         any = true;
         stats_writer->Write(ToMsg(st));
-        if (o.progress && !finishing) PrintProgress(st, loop->total_steps());
+        if (o.progress && !finishing && !summaries) PrintProgress(st, loop->total_steps());
+        if (st.summary) {
+          summary.Write(st, st.final_window, frames_published, commands_taken.load(std::memory_order_relaxed),
+                        res.repetitions);
+          ++res.summaries;
+        }
       }
       if (finishing && !any) break;
       if (!any) {
@@ -304,8 +484,9 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   std::thread subscriber([&] {
     rt::PinCurrentThread(o.publisher_cpu);
     msg::ActuatorCommand c;
-    while (!done.load(std::memory_order_acquire)) {
+    while (!subscriber_done.load(std::memory_order_acquire)) {
       if (!command_reader->WaitTake(&c, milliseconds(20))) continue;
+      commands_taken.fetch_add(1, std::memory_order_relaxed);
       CommandPod p = FromMsg(c);
       p.receive_mono_ns = rt::MonotonicNs();
       (void)loop->commands_in().Push(p);  // a full queue means the loop is gone
@@ -383,17 +564,30 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   // producer: the loop thread has ended).
   res.stats = loop->Snapshot();
   (void)loop->stats_out().Push(res.stats);
+  // Commands still on their way answer frames of this run: count them.
+  if (o.linger_s > 0.0) std::this_thread::sleep_for(milliseconds(static_cast<std::int64_t>(o.linger_s * 1e3)));
+  subscriber_done.store(true, std::memory_order_release);
+  command_reader->Wake();
+  subscriber.join();
+  // The last, partial summary window, once every command is counted.
+  if (summaries) {
+    LoopStatsPod last = loop->CloseSummaryWindow();
+    last.final_window = true;
+    (void)loop->stats_out().Push(last);
+  }
   done.store(true, std::memory_order_release);
   loop->publish_signal().fetch_add(1, std::memory_order_release);
   loop->publish_signal().notify_all();
   command_reader->Wake();
   if (responder_reader) responder_reader->Wake();
   publisher.join();
-  subscriber.join();
   if (responder.joinable()) responder.join();
-  if (truth) std::fclose(truth);
-  const ManeuverParams& man = o.loop.sim.maneuver;
-  if (!metrics_gap && !m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9) {
+  truth_file.Close();
+  if (summary.jsonl) std::fclose(summary.jsonl);
+  res.truth_rotations = truth_file.rotations();
+  res.commands_taken = commands_taken.load();
+  res.wakeup_hist = loop->wakeup_total();
+  if (!repeat && !metrics_gap && !m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9) {
     res.metrics = ComputeMetrics(m_t, m_q, m_qref, m_u, man.metric_start_s, man.metric_end_s);
     res.metrics_valid = true;
   }
@@ -470,7 +664,18 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
                   r.touched_ground_in_flight ? "YES" : "no");
     os << b;
   }
-  os << "  published: frames " << r.frames_published << ", ground truth " << r.states_published;
+  if (o.loop.sim.repeat_maneuver) {
+    const RepetitionStats& rs = r.repetitions;
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "  soak: %" PRIu64 " repetitions of the maneuver (%" PRIu64 " with metrics): RMS_q mean avg %.4f "
+                  "worst %.4f; mu mean avg %.4f worst %.4f; %" PRIu64 " with ground contact in flight\n",
+                  rs.completed, rs.valid, rs.valid ? rs.rms_q_mean_sum / double(rs.valid) : 0.0, rs.rms_q_mean_worst,
+                  rs.valid ? rs.mu_mean_sum / double(rs.valid) : 0.0, rs.mu_mean_worst, rs.ground_contact);
+    os << b;
+  }
+  os << "  published: frames " << r.frames_published << ", ground truth " << r.states_published
+     << "; commands taken " << r.commands_taken;
   if (o.responder) os << ", responder commands " << r.responder_commands;
   os << "\n";
   return os.str();
@@ -503,7 +708,32 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"no_command_steps\": " << s.no_command_steps << ",\n  \"command_age_hist\": [";
   for (int i = 0; i < kCommandAgeBins; ++i) os << (i ? ", " : "") << s.command_age_hist[static_cast<size_t>(i)];
   os << "],\n  \"frames_published\": " << r.frames_published << ",\n  \"states_published\": " << r.states_published
-     << "\n}\n";
+     << ",\n  \"commands_taken\": " << r.commands_taken << ",\n  \"summaries\": " << r.summaries
+     << ",\n  \"summary_every_s\": " << double(o.loop.summary_period_steps) / s.rate_hz
+     << ",\n  \"truth_rotations\": " << r.truth_rotations;
+  os << ",\n  \"dds\": {\"domain\": " << o.dds.domain_id << ", \"partition\": " << rt::JsonQuote(o.dds.partition)
+     << ", \"qos_file\": " << rt::JsonQuote(o.dds.qos_file) << ", \"qos_profile\": \""
+     << (o.loop.mode == Mode::kLockstep ? "lockstep (periodic, reliable)" : "periodic") << "\""
+     << ", \"shared_memory\": " << (o.dds.shared_memory ? "true" : "false") << "}";
+  if (o.loop.sim.repeat_maneuver) {
+    const RepetitionStats& rs = r.repetitions;
+    const double v = rs.valid > 0 ? double(rs.valid) : 1.0;
+    os << ",\n  \"repetitions\": {\"completed\": " << rs.completed << ", \"valid\": " << rs.valid
+       << ", \"ground_contact\": " << rs.ground_contact << ", \"rms_q_mean_avg\": " << rs.rms_q_mean_sum / v
+       << ", \"rms_q_mean_worst\": " << rs.rms_q_mean_worst << ", \"mu_mean_avg\": " << rs.mu_mean_sum / v
+       << ", \"mu_mean_worst\": " << rs.mu_mean_worst << "}";
+  }
+  // The whole wake-up distribution (non-empty buckets: lower bound, width,
+  // count), for plots beside cyclictest's.
+  os << ",\n  \"wakeup_hist\": [";
+  bool first = true;
+  for (size_t i = 0; i < rt::LatencyHistogram::kBucketCount; ++i) {
+    if (r.wakeup_hist.bucket(i) == 0) continue;
+    os << (first ? "" : ", ") << "[" << rt::LatencyHistogram::BucketLowerNs(i) << ", "
+       << rt::LatencyHistogram::BucketWidthNs(i) << ", " << r.wakeup_hist.bucket(i) << "]";
+    first = false;
+  }
+  os << "]\n}\n";
   return os.str();
 }
 

@@ -33,10 +33,29 @@ struct NodeOptions {
   ctrl::FlightControllerParams responder_fc;
   int publisher_cpu = -1;           // pin the DDS threads (-1: leave to the scheduler)
   std::string truth_csv_path;       // ground truth per step, written by the publisher thread
+  std::uint64_t truth_max_bytes = 0;  // rotate the ground-truth CSV at this size (0: never; soak runs)
+  int truth_keep = 4;                 // rotated ground-truth files kept (truth.csv.1 ...)
   bool keep_truth = false;          // also return it in NodeResult (tests)
-  bool progress = true;             // one line per stats period on stderr
+  bool progress = true;             // one line per stats period on stderr (the summaries replace it when on)
   std::string config_hash;
   std::string report_json_path;
+  // Soak summaries (loop.summary_period_steps > 0): a text line on stderr
+  // and a JSON line here (may be empty) per window, and per repetition of a
+  // repeating maneuver.
+  std::string summary_jsonl_path;
+  // After the loop ends, keep taking commands this long, so that the count
+  // of commands taken covers every frame's (soak accounting).
+  double linger_s = 0.0;
+};
+
+// Tracking metrics (62)-(63) of the repetitions of a repeating maneuver.
+struct RepetitionStats {
+  std::uint64_t completed = 0;     // repetitions flown to their end
+  std::uint64_t valid = 0;         // ... with their metrics (no ground-truth sample lost)
+  std::uint64_t ground_contact = 0;  // ... that touched the ground in flight
+  double rms_q_mean_sum = 0.0, mu_mean_sum = 0.0;
+  double rms_q_mean_worst = 0.0, mu_mean_worst = 0.0;
+  TrackingMetrics last;
 };
 
 struct NodeResult {
@@ -49,6 +68,11 @@ struct NodeResult {
   std::uint64_t frames_published = 0;
   std::uint64_t states_published = 0;
   std::uint64_t responder_commands = 0;
+  std::uint64_t commands_taken = 0;   // from DDS by the subscriber (linger_s included)
+  std::uint64_t summaries = 0;        // soak summary windows written
+  std::uint64_t truth_rotations = 0;
+  RepetitionStats repetitions;        // repeating maneuver only
+  rt::LatencyHistogram wakeup_hist;   // the whole run's wake-up latency, for plots
   bool interrupted = false;         // stopped by the stop flag (SIGINT/SIGTERM)
   std::vector<StatePod> truth;      // when keep_truth
   // Tracking metrics (62)-(63) of the flight, from the ground truth, when

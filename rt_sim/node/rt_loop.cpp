@@ -29,7 +29,10 @@ RtLoop::RtLoop(const Config& c) : cfg_(c), sim_(c.sim) {
     error_ = fc_.Configure(c.fc);
     if (!error_) fc_.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, static_cast<float>(sim_.InitialSonarRange()));
   }
-  total_steps_ = c.max_steps > 0 ? std::min<std::int64_t>(c.max_steps, sim_.total_steps()) : sim_.total_steps();
+  if (sim_.repeats())
+    total_steps_ = c.max_steps > 0 ? c.max_steps : INT64_MAX;  // a soak: until max_steps or stopped
+  else
+    total_steps_ = c.max_steps > 0 ? std::min<std::int64_t>(c.max_steps, sim_.total_steps()) : sim_.total_steps();
   rate_hz_ = 1.0 / c.sim.dt_s;
   period_ns_ = std::llround(c.sim.dt_s * 1e9);
   counters_.run_id = c.run_id;
@@ -66,6 +69,7 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
   if (tick) {
     wakeup_window_.Record(tick->latency_ns);
     wakeup_total_.Record(tick->latency_ns);
+    if (cfg_.summary_period_steps > 0) wakeup_summary_.Record(tick->latency_ns);
     counters_.missed_deadlines += tick->missed;
   }
 
@@ -138,6 +142,8 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
     command_dds_back_.Record(command_.receive_mono_ns - command_.send_mono_ns);
     command_wait_.Record(rt::MonotonicNs() - command_.receive_mono_ns);
     frame_to_command_.Record(command_.receive_mono_ns - command_.frame_send_mono_ns);
+    if (cfg_.summary_period_steps > 0)
+      frame_to_command_summary_.Record(command_.receive_mono_ns - command_.frame_send_mono_ns);
   }
   if (have_command_) {
     u = {command_.delta_right_rad, command_.delta_left_rad, command_.tau_right, command_.tau_left};
@@ -175,9 +181,11 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
   // The ground truth and statistics ride on the next frame's wake-up: one
   // futex wake per period, for the frame. The statistics' summaries are
   // bounded work (histogram walks) done here, inside the measured time.
-  if (steps_ % cfg_.stats_period_steps == 0) PublishStats();
+  const bool close_summary = cfg_.summary_period_steps > 0 && steps_ % cfg_.summary_period_steps == 0;
+  if (close_summary || steps_ % cfg_.stats_period_steps == 0) PublishStats(close_summary);
   const std::int64_t t1 = rt::MonotonicNs();
   compute_total_.Record(t1 - t0);
+  if (cfg_.summary_period_steps > 0) compute_summary_.Record(t1 - t0);
   // Overrun: the work of this period ended after the next period began.
   if (tick && t1 > tick->deadline_ns + period_ns_) ++counters_.overruns;
   return steps_ < total_steps_;
@@ -194,8 +202,20 @@ LoopStatsPod RtLoop::Snapshot() const {
   return p;
 }
 
-void RtLoop::PublishStats() {
-  const LoopStatsPod p = Snapshot();
+LoopStatsPod RtLoop::CloseSummaryWindow() {
+  LoopStatsPod p = Snapshot();
+  p.summary = true;
+  p.wakeup_summary_window = ToPod(wakeup_summary_.Summary());
+  p.compute_summary_window = ToPod(compute_summary_.Summary());
+  p.frame_to_command_summary_window = ToPod(frame_to_command_summary_.Summary());
+  wakeup_summary_.Reset();
+  compute_summary_.Reset();
+  frame_to_command_summary_.Reset();
+  return p;
+}
+
+void RtLoop::PublishStats(bool close_summary) {
+  const LoopStatsPod p = close_summary ? CloseSummaryWindow() : Snapshot();
   (void)stats_.Push(p);  // a full stats queue (a stalled publisher) drops this, the newest, snapshot
   wakeup_window_.Reset();
 }

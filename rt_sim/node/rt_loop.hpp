@@ -40,7 +40,11 @@ class RtLoop {
     std::int64_t lockstep_timeout_ns = 100'000'000;
     std::int64_t lockstep_poll_ns = 20'000;    // sleep between queue polls while waiting
     std::int64_t stats_period_steps = 200;     // once a second at 200 Hz
-    std::int64_t max_steps = 0;                // 0: the maneuver's length
+    std::int64_t max_steps = 0;                // 0: the maneuver's length (repeating: no end)
+    // Soak summaries: every this many steps a snapshot with summary = true
+    // carries the distributions of the window since the previous one
+    // (0: none).
+    std::int64_t summary_period_steps = 0;
   };
 
   static constexpr std::size_t kQueueCapacity = 1024;
@@ -70,6 +74,10 @@ class RtLoop {
   std::atomic<std::uint32_t>& publish_signal() { return publish_signal_; }
 
   LoopStatsPod Snapshot() const;  // cumulative statistics so far
+  // The snapshot that closes the current summary window (summary = true),
+  // and a new window. For the last, partial window once the loop thread has
+  // ended (the caller is then the stats queue's producer).
+  LoopStatsPod CloseSummaryWindow();
   const rt::LatencyHistogram& wakeup_total() const { return wakeup_total_; }
   const rt::LatencyHistogram& compute_total() const { return compute_total_; }
   const Simulator& simulator() const { return sim_; }
@@ -80,7 +88,7 @@ class RtLoop {
  private:
   void DrainCommands(std::int64_t k);
   void Notify();
-  void PublishStats();
+  void PublishStats(bool close_summary);
 
   Config cfg_;
   const char* error_ = nullptr;
@@ -105,6 +113,8 @@ class RtLoop {
   rt::LatencyHistogram command_dds_back_;
   rt::LatencyHistogram command_wait_;
   rt::LatencyHistogram frame_to_command_;
+  // The current soak-summary window (summary_period_steps).
+  rt::LatencyHistogram wakeup_summary_, compute_summary_, frame_to_command_summary_;
   std::uint64_t last_measured_seq_ = UINT64_MAX;
   LoopStatsPod counters_;  // counts and grant; summaries filled on snapshot
 };

@@ -33,6 +33,8 @@ SilResult RunSil(const SilSetup& s, const char** error) {
   const double flight_from = sim.maneuver().ClimbEndTime();
   const double flight_to = s.maneuver.landing_time_s;
   res.min_height_in_flight_m = 1e300;
+  res.flight_start_s = flight_from;
+  res.flight_end_s = flight_to;
 
   // The command path: commands in flight, by arrival time (delay replay).
   struct InFlight {
@@ -84,7 +86,11 @@ SilResult RunSil(const SilSetup& s, const char** error) {
 
     if (st.t_s >= flight_from && st.t_s <= flight_to) {
       res.min_height_in_flight_m = std::min(res.min_height_in_flight_m, st.forces.lowest_point_height_m);
-      if (st.forces.contacts > 0) res.touched_ground_in_flight = true;
+      if (st.forces.contacts > 0 && !res.touched_ground_in_flight) {
+        res.touched_ground_in_flight = true;
+        res.first_contact_in_flight_s = st.t_s;
+        if (s.stop_on_contact_in_flight) break;
+      }
     }
     const Quat q = x.segment<4>(StateIndex::kQ);
     t_log.push_back(st.t_s);

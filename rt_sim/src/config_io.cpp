@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -597,6 +599,38 @@ RigParams LoadRig(const std::string& path) {
                 }},
            });
          }},
+        {"fc_link",
+         [&](const Value& s) {
+           // "a.b.c.d:port", port 1..65535 (the address itself is checked
+           // where it is used, by the transport).
+           auto endpoint = [](const Value& v) {
+             const std::string e = NonEmptyString(v);
+             const std::size_t colon = e.rfind(':');
+             int port = 0;
+             const bool ok = colon != std::string::npos && colon > 0 &&
+                             std::from_chars(e.data() + colon + 1, e.data() + e.size(), port).ptr == e.data() + e.size() &&
+                             port >= 1 && port <= 65535;
+             v.Require(ok, "must be address:port with a port in 1..65535");
+             return e;
+           };
+           s.Fields({
+               {"transport",
+                [&](const Value& v) {
+                  r.fc_transport = NonEmptyString(v);
+                  v.Require(r.fc_transport == "udp" || r.fc_transport == "can", "must be udp or can");
+                }},
+               {"fc_address", [&](const Value& v) { r.fc_address = endpoint(v); }},
+               {"bind", [&](const Value& v) { r.fc_bind = endpoint(v); }},
+               {"can_interface", [&](const Value& v) { r.can_interface = NonEmptyString(v); }},
+               {"can_fd", [&](const Value& v) { r.can_fd = v.Boolean(); }},
+               {"can_base_id",
+                [&](const Value& v) {
+                  r.can_base_id = v.Integer();
+                  v.Require(r.can_base_id >= 0 && r.can_base_id <= 0x7FE && r.can_base_id % 2 == 0,
+                            "must be an even 11-bit identifier, at most 0x7FE");
+                }},
+           });
+         }},
     });
   });
   return r;
@@ -763,6 +797,69 @@ GainPreset LoadGains(const std::string& path) {
     CheckValidate(path, r["indi"], "indi", g.indi.Validate(g.dt_s), "Indi::Params::Validate()");
   });
   return g;
+}
+
+namespace {
+
+// The shortest decimal that reads back to exactly v (YAML-cpp reads it as a
+// double, then narrows to float: the same round trip as strtof here).
+std::string ShortestFloat(float v) {
+  char buf[48];
+  for (int digits = 1; digits <= 9; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, static_cast<double>(v));
+    if (static_cast<float>(std::strtod(buf, nullptr)) == v) break;
+  }
+  std::string out = buf;
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
+std::string ShortestDouble(double v) {
+  char buf[48];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string out = buf;
+  if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+  return out;
+}
+
+std::string Vec(const xvert::ctrl::Vec3f& v) {
+  return "[" + ShortestFloat(v.x) + ", " + ShortestFloat(v.y) + ", " + ShortestFloat(v.z) + "]";
+}
+
+}  // namespace
+
+std::string FormatGainPreset(const GainPreset& g, const std::vector<std::string>& comment) {
+  std::string o;
+  for (const std::string& c : comment) o += c.empty() ? "#\n" : "# " + c + "\n";
+  if (!comment.empty()) o += "\n";
+  o += "name: " + g.name + "\n";
+  o += "dt_s: " + ShortestFloat(g.dt_s) + "\n\n";
+  o += "estimators:\n";
+  o += "  beta_cf: " + ShortestFloat(g.madgwick.beta) + "\n";
+  o += "  alpha_cf: " + ShortestFloat(g.vertical.alpha) + "\n";
+  o += "  velocity_filter_tau_s: " + ShortestFloat(g.vertical.filter_tau_s) + "\n\n";
+  o += "velocity:\n";
+  o += "  k_pd: " + ShortestFloat(g.velocity.k_pd) + "\n";
+  o += "  k_u: " + ShortestFloat(g.velocity.k_u) + "\n\n";
+  o += "g_diag: [" + ShortestDouble(g.g_diag[0]) + ", " + ShortestDouble(g.g_diag[1]) + ", " +
+       ShortestDouble(g.g_diag[2]) + "]\n\n";
+  o += "bnc:\n";
+  o += "  k_ap: " + Vec(g.bnc.k_ap) + "\n";
+  o += "  k_ad: " + Vec(g.bnc.k_ad) + "\n\n";
+  o += "ndi:\n";
+  o += "  k_w: " + Vec(g.ndi.k_w) + "\n";
+  o += "  k_q: " + Vec(g.ndi.k_q) + "\n\n";
+  o += "indi:\n";
+  o += "  k_w: " + Vec(g.indi.k_w) + "\n";
+  o += "  k_q: " + Vec(g.indi.k_q) + "\n";
+  o += "  omega_sd: " + ShortestFloat(g.indi.omega_sd_radps) + "\n";
+  o += "  zeta_sd: " + ShortestFloat(g.indi.zeta_sd) + "\n";
+  o += "  tau_cf: " + ShortestFloat(g.indi.tau_cf_s) + "\n";
+  o += "  lambda: " + ShortestFloat(g.indi.lambda) + "\n";
+  return o;
 }
 
 std::string ConfigHash(const std::vector<std::string>& paths) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 
 namespace xvert::sim {
 
@@ -38,6 +40,122 @@ DelayModel DelayModel::Empirical(std::vector<double> delays_s, double loss) {
   m.samples_ = std::move(delays_s);
   m.loss_ = loss;
   return m;
+}
+
+namespace {
+
+// Whole-string number parse: "12.5" yes, "12.5x" or "" no.
+bool ParseNumber(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(*v);
+}
+
+std::vector<std::string> SplitColon(const std::string& s, std::size_t max_parts) {
+  std::vector<std::string> parts;
+  std::size_t from = 0;
+  while (parts.size() + 1 < max_parts) {
+    const std::size_t c = s.find(':', from);
+    if (c == std::string::npos) break;
+    parts.push_back(s.substr(from, c - from));
+    from = c + 1;
+  }
+  parts.push_back(s.substr(from));
+  return parts;
+}
+
+}  // namespace
+
+bool DelayModel::FromSpec(const std::string& spec, double loss, DelayModel* out, std::string* error) {
+  const std::vector<std::string> p = SplitColon(spec, spec.rfind("empirical:", 0) == 0 ? 2 : 4);
+  const std::string& kind = p[0];
+  std::vector<double> v;
+  auto numbers = [&](std::size_t n) {
+    if (p.size() != n + 1) return false;
+    for (std::size_t i = 1; i <= n; ++i) {
+      double x = 0.0;
+      if (!ParseNumber(p[i], &x)) return false;
+      v.push_back(x * 1e-3);
+    }
+    return true;
+  };
+  DelayModel m;
+  if (kind == "none" && p.size() == 1) {
+    m.loss_ = loss;
+  } else if (kind == "constant" && numbers(1)) {
+    m = Constant(v[0], loss);
+  } else if (kind == "uniform" && numbers(2)) {
+    m = Uniform(v[0], v[1], loss);
+  } else if (kind == "normal" && numbers(2)) {
+    m = Normal(v[0], v[1], loss);
+  } else if (kind == "empirical" && p.size() == 2 && !p[1].empty()) {
+    std::ifstream in(p[1]);
+    if (!in) {
+      *error = p[1] + ": cannot open file";
+      return false;
+    }
+    std::string line;
+    int line_no = 0;
+    while (std::getline(in, line)) {
+      ++line_no;
+      const std::size_t hash = line.find('#');
+      if (hash != std::string::npos) line.erase(hash);
+      const std::size_t b = line.find_first_not_of(" \t\r");
+      if (b == std::string::npos) continue;
+      line = line.substr(b, line.find_last_not_of(" \t\r") + 1 - b);
+      double ms = 0.0;
+      if (!ParseNumber(line, &ms) || ms < 0.0) {
+        *error = p[1] + ":" + std::to_string(line_no) + ": '" + line + "' is not a delay in ms (a number >= 0)";
+        return false;
+      }
+      v.push_back(ms * 1e-3);
+    }
+    if (v.empty()) {
+      *error = p[1] + ": no delays in the file";
+      return false;
+    }
+    m = Empirical(std::move(v), loss);
+  } else {
+    *error = "delay '" + spec + "': expected none, constant:MS, uniform:LO_MS:HI_MS, normal:MEAN_MS:SD_MS or empirical:FILE";
+    return false;
+  }
+  if (const char* bad = m.Validate()) {
+    *error = "delay '" + spec + "': " + bad;
+    return false;
+  }
+  *out = std::move(m);
+  return true;
+}
+
+double DelayModel::Quantile(double p) const {
+  p = std::clamp(p, 0.0, 1.0);
+  switch (kind_) {
+    case Kind::kNone: return 0.0;
+    case Kind::kConstant: return a_;
+    case Kind::kUniform: return a_ + (b_ - a_) * p;
+    case Kind::kNormal: {
+      // The truncated law's CDF is max(0, Phi((d - mean) / sd)) at d >= 0,
+      // with an atom at zero: bisect.
+      if (b_ <= 0.0) return a_;
+      auto cdf = [&](double d) { return 0.5 * std::erfc(-(d - a_) / (b_ * std::sqrt(2.0))); };
+      if (p <= cdf(0.0)) return 0.0;
+      double lo = 0.0, hi = a_ + 10.0 * b_;
+      for (int i = 0; i < 100; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (cdf(mid) < p ? lo : hi) = mid;
+      }
+      return 0.5 * (lo + hi);
+    }
+    case Kind::kEmpirical: {
+      if (samples_.empty()) return 0.0;
+      std::vector<double> sorted = samples_;
+      std::sort(sorted.begin(), sorted.end());
+      const auto i = std::min(sorted.size() - 1, static_cast<std::size_t>(p * double(sorted.size())));
+      return sorted[i];
+    }
+  }
+  return 0.0;
 }
 
 const char* DelayModel::Validate() const {

@@ -24,6 +24,8 @@ Simulator::Simulator(const SimulatorSetup& s)
       dt_s_(s.dt_s),
       substeps_(std::max(1, static_cast<int>(std::ceil(s.dt_s / s.max_substep_s - 1e-9)))),
       n_(static_cast<std::int64_t>(std::floor(s.maneuver.end_time_s / s.dt_s + 1e-9)) + 1),
+      rep_n_(std::max<std::int64_t>(1, std::llround(s.maneuver.end_time_s / s.dt_s))),
+      repeat_(s.repeat_maneuver),
       x_(RestingOnGround(s.vehicle)) {}
 
 double Simulator::InitialSonarRange() const {
@@ -36,7 +38,9 @@ const SensedStep& Simulator::Sense() {
   sensed_.t_s = time_s();
   model_.Derivative(x_, applied_, &sensed_.forces);
   sensed_.z = sensors_.Sample(x_, sensed_.forces.specific_force_b);
-  sensed_.ref = maneuver_.At(sensed_.t_s);
+  // A repetition is rep_n_ steps; its reference time is counted in steps so
+  // that every repetition sees the same samples as the first.
+  sensed_.ref = maneuver_.At(repeat_ ? static_cast<double>(k_ % rep_n_) * dt_s_ : sensed_.t_s);
   return sensed_;
 }
 

@@ -4,7 +4,9 @@
 // lockstep waits for the command of each frame or counts a timeout.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "alloc_counter.hpp"
 #include "rt_loop.hpp"
@@ -161,6 +163,68 @@ TEST(RtLoop, StopsAtTheEndOfTheManeuverAndCountsEveryFrame) {
   EXPECT_EQ(frames, 1000);
   EXPECT_FALSE(loop->Step(nullptr));
   EXPECT_EQ(loop->Snapshot().frames_dropped, 0u);
+}
+
+// Soak: the maneuver repeats (the reference of step k + one repetition is
+// that of step k), the loop runs past one maneuver, every summary window is
+// closed on time with that window's distributions, and none of it allocates.
+TEST(RtLoop, SoakRepeatsTheManeuverAndClosesSummaryWindowsWithoutAllocating) {
+  RtLoop::Config c = MakeConfig(Mode::kSil);
+  c.sim.repeat_maneuver = true;
+  c.summary_period_steps = 1000;
+  const std::int64_t rep = 17000;  // 85 s at 200 Hz
+  c.max_steps = rep + 2000;
+  auto loop = std::make_unique<RtLoop>(c);
+  ASSERT_EQ(loop->error(), nullptr);
+  ASSERT_EQ(loop->simulator().repetition_steps(), rep);
+  EXPECT_EQ(loop->total_steps(), rep + 2000);
+  rt::PeriodicTimer::Tick tick{0, 0, 0, 0};
+  std::vector<std::array<float, 4>> q_ref(static_cast<size_t>(rep + 2000));
+  std::vector<LoopStatsPod> summaries;
+  summaries.reserve(64);
+  std::uint64_t allocations = 0, frames = 0;
+  for (std::int64_t k = 0; k < rep + 2000; ++k) {
+    tick.latency_ns = 1000 + k % 7;
+    {
+      test_support::AllocationCounter counter;
+      const bool more = loop->Step(&tick);
+      allocations += counter.allocations();
+      ASSERT_EQ(more, k + 1 < rep + 2000);
+    }
+    FramePod f;
+    while (loop->frames_out().Pop(&f)) {
+      q_ref[f.seq] = f.q_ref;
+      ++frames;
+    }
+    StatePod st;
+    while (loop->states_out().Pop(&st)) {
+    }
+    LoopStatsPod p;
+    while (loop->stats_out().Pop(&p)) {
+      if (p.summary) summaries.push_back(p);
+    }
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(frames, static_cast<std::uint64_t>(rep + 2000));
+  // The reference repeats, and it does move (the first pitch stage is at 15 s).
+  for (std::int64_t k = 0; k < 2000; ++k) EXPECT_EQ(q_ref[k], q_ref[k + rep]) << k;
+  EXPECT_NE(q_ref[15 * 200 + 10], q_ref[0]);
+  ASSERT_EQ(summaries.size(), 19u);
+  for (size_t i = 0; i < summaries.size(); ++i) {
+    EXPECT_EQ(summaries[i].steps, 1000u * (i + 1));
+    EXPECT_EQ(summaries[i].wakeup_summary_window.count, 1000u) << i;
+    // A step's compute time is known only once it ends, after it closed
+    // the window: the closing step counts in the next window.
+    EXPECT_EQ(summaries[i].compute_summary_window.count, i == 0 ? 999u : 1000u) << i;
+    EXPECT_EQ(summaries[i].wakeup_summary_window.min_ns, 1000);
+    EXPECT_EQ(summaries[i].wakeup_summary_window.max_ns, 1006);
+    EXPECT_FALSE(summaries[i].final_window);
+  }
+  EXPECT_EQ(summaries.back().wakeup_total.count, static_cast<std::uint64_t>(rep + 2000));
+  // After the last window: the next one is empty.
+  const LoopStatsPod last = loop->CloseSummaryWindow();
+  EXPECT_TRUE(last.summary);
+  EXPECT_EQ(last.wakeup_summary_window.count, 0u);
 }
 
 }  // namespace

@@ -68,10 +68,13 @@ TEST(RunMetadata, ToJsonHasEveryKeyInOrder) {
   m.cpu_model = "Intel(R) Xeon(R)";
   m.cpus = 2;
   m.wall_clock_start_utc = "2024-05-01T12:34:56.789Z";
+  m.git_revision = "c4baffd-dirty";
+  m.dds_version = "Fast DDS 2.9.1";
   EXPECT_EQ(ToJson(m),
             "{\"hostname\":\"rig\\\"1\",\"kernel_release\":\"6.1.0\",\"kernel_version\":\"#1 SMP PREEMPT_DYNAMIC\","
             "\"preemption\":\"PREEMPT_DYNAMIC (full, x)\",\"cpu_governor\":\"unavailable\","
-            "\"cpu_model\":\"Intel(R) Xeon(R)\",\"cpus\":2,\"wall_clock_start_utc\":\"2024-05-01T12:34:56.789Z\"}");
+            "\"cpu_model\":\"Intel(R) Xeon(R)\",\"cpus\":2,\"wall_clock_start_utc\":\"2024-05-01T12:34:56.789Z\","
+            "\"git_revision\":\"c4baffd-dirty\",\"dds_version\":\"Fast DDS 2.9.1\"}");
 }
 
 }  // namespace

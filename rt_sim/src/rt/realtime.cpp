@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <fcntl.h>
 #include <sys/prctl.h>
+#include <malloc.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -68,6 +69,13 @@ RealtimeGrant EnterRealtime(const RealtimeRequest& request) {
   if (request.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       grant.memory_locked = true;
+      // Heap pages, once faulted in and locked, stay: no trimming of the
+      // heap's top and no mmap'd chunks (each one a fresh set of page faults
+      // when allocated, and returned on free). A later allocation on a
+      // non-real-time thread then reuses locked pages, and the resident size
+      // stays flat over a soak instead of breathing by megabytes.
+      mallopt(M_TRIM_THRESHOLD, -1);
+      mallopt(M_MMAP_MAX, 0);
     } else {
       const int err = errno;
       AppendNote(&grant.note, "mlockall refused: " + ErrnoText(err) + ", RLIMIT_MEMLOCK " + RlimitText(RLIMIT_MEMLOCK) +

@@ -13,6 +13,13 @@
 #ifdef XVERT_RT_HAVE_ZLIB
 #include <zlib.h>
 #endif
+// The version macro only: xvert_rt does not link Fast DDS.
+#if __has_include(<fastrtps/config.h>)
+#include <fastrtps/config.h>
+#endif
+#ifndef XVERT_GIT_REVISION
+#define XVERT_GIT_REVISION "unknown"
+#endif
 
 #include "xvert/rt/clock.hpp"
 
@@ -180,6 +187,12 @@ RunMetadata CollectRunMetadata() {
   m.cpu_model = CpuModel();
   const long online = sysconf(_SC_NPROCESSORS_ONLN);
   m.cpus = online > 0 ? static_cast<int>(online) : 0;
+  m.git_revision = XVERT_GIT_REVISION;
+#ifdef FASTRTPS_VERSION_STR
+  m.dds_version = std::string("Fast DDS ") + FASTRTPS_VERSION_STR;
+#else
+  m.dds_version = "unknown";
+#endif
   return m;
 }
 
@@ -220,6 +233,8 @@ std::string ToJson(const RunMetadata& m) {
   j += ",\"cpu_model\":" + JsonQuote(m.cpu_model);
   j += ",\"cpus\":" + std::to_string(m.cpus);
   j += ",\"wall_clock_start_utc\":" + JsonQuote(m.wall_clock_start_utc);
+  j += ",\"git_revision\":" + JsonQuote(m.git_revision);
+  j += ",\"dds_version\":" + JsonQuote(m.dds_version);
   j += "}";
   return j;
 }

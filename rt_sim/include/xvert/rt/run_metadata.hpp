@@ -24,6 +24,11 @@ struct RunMetadata {
   std::string cpu_model;     // /proc/cpuinfo "model name" (or "Hardware"/"CPU part"), or "unknown"
   int cpus = 0;              // online CPUs
   std::string wall_clock_start_utc;  // ISO 8601, ms, "Z": when CollectRunMetadata ran
+  // The source tree's revision when the build was configured (git describe
+  // --always --dirty), or "unknown".
+  std::string git_revision;
+  // The DDS implementation the build found, e.g. "Fast DDS 2.9.1", or "unknown".
+  std::string dds_version;
 };
 
 // Reads the system; never throws for an unreadable source (the field says

@@ -48,6 +48,9 @@ struct SilSetup {
   // or after that, until a newer one arrives. None: applied at once.
   DelayModel delay;
   std::uint64_t delay_seed = 7;
+  // End the run at the first ground contact in flight (tuning: a crashed
+  // flight's metrics are not needed, only when it crashed).
+  bool stop_on_contact_in_flight = false;
 };
 
 struct SilResult {
@@ -56,6 +59,9 @@ struct SilResult {
   bool finite = true;               // the state stayed finite throughout
   bool touched_ground_in_flight = false;  // contact between climb end and landing
   double min_height_in_flight_m = 0.0;    // lowest contact point over that span
+  double first_contact_in_flight_s = -1.0;  // when it first touched (-1: never)
+  double flight_start_s = 0.0;            // that span: climb end ...
+  double flight_end_s = 0.0;              // ... to landing
   int steps = 0;
   int commands_lost = 0;                  // commands the delay model lost
 };

@@ -87,6 +87,12 @@ ManeuverParams LoadManeuver(const std::string& path);
 // config/gains/*.yaml.
 GainPreset LoadGains(const std::string& path);
 
+// A gain preset as LoadGains reads it: every key, floats written with the
+// fewest digits that read back to the same float, so that
+// LoadGains(file of FormatGainPreset(g)) holds exactly g. `comment` lines
+// (without '#') head the file.
+std::string FormatGainPreset(const GainPreset& g, const std::vector<std::string>& comment);
+
 // config/rig.yaml: where one rig's processes meet and how its loop runs.
 struct RigParams {
   std::string name;
@@ -103,6 +109,14 @@ struct RigParams {
   bool lock_memory = true;
   double lockstep_timeout_ms = 100.0;
   int dds_cpu = -1;                  // the DDS threads' CPU, -1: not pinned
+  // The FC link of hil_server (drivers/PROTOCOL.md): its transport and
+  // where it reaches the flight controller. hil_server's flags override.
+  std::string fc_transport = "udp";  // udp | can
+  std::string fc_address = "127.0.0.1:47801";  // UDP: the FC, the only accepted source
+  std::string fc_bind = "127.0.0.1:47800";     // UDP: the server's side
+  std::string can_interface = "can0";
+  bool can_fd = false;
+  int can_base_id = 0x120;           // downlink id; the uplink is base + 1
 };
 RigParams LoadRig(const std::string& path);
 

@@ -23,6 +23,12 @@ class DelayModel {
   // Resamples the given delays uniformly (with replacement).
   static DelayModel Empirical(std::vector<double> delays_s, double loss = 0.0);
 
+  // A synthetic model from the command line, delays in milliseconds:
+  //   none | constant:D | uniform:LO:HI | normal:MEAN:SD | empirical:FILE
+  // (FILE: one delay in ms per line; blank lines and '#' comments skipped).
+  // False, with `error` naming what is wrong, on a bad spec or file.
+  static bool FromSpec(const std::string& spec, double loss, DelayModel* out, std::string* error);
+
   struct Sample {
     bool lost = false;
     double delay_s = 0.0;
@@ -37,6 +43,11 @@ class DelayModel {
   // nullptr when usable, else what is wrong.
   const char* Validate() const;
   std::string Describe() const;
+  // The p-quantile (0 <= p <= 1) of the delay of the commands that arrive
+  // [s]: exact for every kind (normal: of the zero-truncated law, by
+  // bisection).
+  double Quantile(double p) const;
+  const std::vector<double>& samples() const { return samples_; }
 
  private:
   Kind kind_ = Kind::kNone;

@@ -32,6 +32,10 @@ struct SimulatorSetup {
   std::uint64_t seed = 1;
   bool noise = true;
   double max_substep_s = 0.0025;  // plant RK4 sub-step bound
+  // Soak runs: the reference starts the maneuver again every end_time_s
+  // (t_ref = t mod end_time_s), so that hours are flown as back-to-back
+  // repetitions of it; the plant carries on (it has landed by then).
+  bool repeat_maneuver = false;
 };
 
 // What one Sense() produced.
@@ -56,6 +60,9 @@ class Simulator {
   double time_s() const { return static_cast<double>(k_) * dt_s_; }
   // Number of steps of the maneuver, t = 0 .. end_time_s inclusive.
   std::int64_t total_steps() const { return n_; }
+  // Steps per repetition when the maneuver repeats (end_time_s / dt_s).
+  std::int64_t repetition_steps() const { return rep_n_; }
+  bool repeats() const { return repeat_; }
   double dt_s() const { return dt_s_; }
   const StateVector& state() const { return x_; }
   const PlantInput& applied() const { return applied_; }
@@ -71,6 +78,8 @@ class Simulator {
   double dt_s_;
   int substeps_;
   std::int64_t n_;
+  std::int64_t rep_n_;
+  bool repeat_;
   std::int64_t k_ = 0;
   StateVector x_;
   PlantInput applied_{};
