@@ -16,3 +16,11 @@ loop:
   lock_memory: true            # mlockall(MCL_CURRENT | MCL_FUTURE)
   lockstep_timeout_ms: 100     # lockstep: how long to wait for a frame's command
   dds_cpu: 0                   # CPU of the DDS threads (-1: not pinned)
+
+fc_link:                       # hil_server <-> flight controller (drivers/PROTOCOL.md); its flags override
+  transport: udp               # udp | can
+  fc_address: 127.0.0.1:47801  # UDP: the FC's address:port (the only accepted source)
+  bind: 127.0.0.1:47800        # UDP: the server's local address:port
+  can_interface: can0          # CAN: the SocketCAN interface (e.g. can0, vcan0)
+  can_fd: false                # CAN: CAN FD frames (2 per message) instead of classic 8-byte frames
+  can_base_id: 0x120           # CAN: the downlink's identifier; the uplink's is base + 1 (even, <= 0x7FE)

@@ -15,7 +15,10 @@
 #     --fc-proc-delay-us D        --fc-proc-jitter-us J    (mimic the Cortex-M0+ and the W5500)
 #     --impair "ARGS"             xvert_udp_impair options, e.g. "--down-delay-ms 5 --up-delay-ms 5"
 #     --netns                     FC (and impairment) in a network namespace over a veth pair (root)
-#     --out DIR                   (out/hitl)   --quiet
+#     --transport udp|can         (udp) can: the FC link over a vcan interface xvcanN made for the run
+#                                 (root and the vcan module; else exit 77 with the reason)
+#     --can-fd                    CAN FD frames (2 per message) instead of classic 8-byte frames
+#     --out DIR                   (out/hitl)   --quiet   --build DIR (build: where the binaries are)
 # Prints the simulator's report, the server's latency report, the end-to-end
 # breakdown of a frame's loop and the tracking metrics; JSON and the latency
 # log stay in DIR. Exit status: the simulator's, or 1 if a component failed.
@@ -24,6 +27,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
 CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0
+TRANSPORT=udp CAN_FD=0
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -40,26 +44,40 @@ while [ $# -gt 0 ]; do
     --fc-proc-jitter-us) PROC_JITTER=$2; shift 2 ;;
     --impair) IMPAIR=$2; shift 2 ;;
     --netns) NETNS=1; shift ;;
+    --transport) TRANSPORT=$2; shift 2 ;;
+    --can-fd) CAN_FD=1; shift ;;
     --out) OUT=$2; shift 2 ;;
+    --build) BUILD=$2; shift 2 ;;
     --quiet) QUIET=1; shift ;;
     --) shift; EXTRA=("$@"); break ;;
     *) echo "hitl_loop: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
+case "$TRANSPORT" in
+  udp) ;;
+  can)
+    # The relay and the namespaces are UDP's; over CAN the bus is the link.
+    [ -z "$IMPAIR" ] && [ "$NETNS" -eq 0 ] || { echo "hitl_loop: --impair and --netns are UDP only" >&2; exit 2; } ;;
+  *) echo "hitl_loop: --transport udp|can, not '$TRANSPORT'" >&2; exit 2 ;;
+esac
 mkdir -p "$OUT"
 # Nothing from an earlier run may pass for this one's.
 rm -f "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.json "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.txt \
-  "$OUT"/hil_server.err "$OUT"/latency_log.csv "$OUT"/truth.csv
-PART="hitl_$$"
+  "$OUT"/hil_server.err "$OUT"/latency_log.csv "$OUT"/truth.csv "$OUT"/candump.log
+# The partition is this run's own: the PID alone is not unique where
+# several PID namespaces share one network (containers on one host).
+PART="hitl_$$_$RANDOM$RANDOM"
 # Ports of this run's own (two runs at once must not meet): 47800 + 3k.
 BASE=$((47800 + 3 * ($$ % 500)))
 SERVER_ADDR=127.0.0.1 FC_ADDR=127.0.0.1 SERVER_PORT=$BASE FC_PORT=$((BASE + 1)) RELAY_PORT=$((BASE + 2))
 PIDS=()
 NS=""
+CANIF=""
 cleanup() {
   for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
   if [ -n "$NS" ]; then ip netns del "$NS" 2>/dev/null; fi
+  if [ -n "$CANIF" ]; then ip link del "$CANIF" 2>/dev/null; fi
 }
 trap cleanup EXIT
 log() { [ "$QUIET" -eq 1 ] || echo "[hitl] $*" >&2; }
@@ -80,8 +98,28 @@ if [ "$NETNS" -eq 1 ]; then
   log "FC side in network namespace $NS ($FC_ADDR), server at $SERVER_ADDR over a veth pair"
 fi
 
+# Over CAN: a virtual CAN interface of this run's own, both ends on it.
+FC_LINK=() SERVER_LINK=()
+if [ "$TRANSPORT" = can ]; then
+  [ "$(id -u)" -eq 0 ] || { echo "vcan: creating a vcan interface needs root"; exit 77; }
+  CANIF="xvcan$(($$ % 1000))"
+  if ! why=$(ip link add dev "$CANIF" type vcan 2>&1); then
+    CANIF=""
+    echo "vcan: ip link add type vcan failed: ${why:-no reason given} (no CAN in this kernel?)"
+    exit 77
+  fi
+  if [ "$CAN_FD" -eq 1 ]; then
+    ip link set "$CANIF" mtu 72 || { echo "hitl_loop: $CANIF: no CAN FD (mtu 72 refused)" >&2; exit 1; }
+    FC_LINK+=(--can-fd) SERVER_LINK+=(--can-fd)
+  fi
+  ip link set up "$CANIF" || { echo "hitl_loop: ip link set up $CANIF failed" >&2; exit 1; }
+  FC_LINK+=(--transport can --can-if "$CANIF")
+  SERVER_LINK+=(--transport can --can-if "$CANIF" --candump-log "$OUT/candump.log")
+  log "FC link over CAN on $CANIF ($([ "$CAN_FD" -eq 1 ] && echo FD || echo classic)), frames logged to $OUT/candump.log"
+fi
+
 # 1. The flight controller (emulated).
-"${FC_RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
+"${FC_RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" "${FC_LINK[@]}" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
   --controller "$CONTROLLER" --gains "$GAINS" --proc-delay-us "$PROC_DELAY" --proc-jitter-us "$PROC_JITTER" \
   --seed "$SEED" --reboot-after "$REBOOT" --reboot-downtime-ms "$REBOOT_DOWN" --quiet --stats-json "$OUT/fc_emulator.json" \
   >"$OUT/fc_emulator.txt" 2>&1 &
@@ -99,7 +137,7 @@ if [ -n "$IMPAIR" ]; then
 fi
 
 # 3. The HIL server (reliable DDS streams when the simulator is in lockstep).
-SERVER_EXTRA=()
+SERVER_EXTRA=("${SERVER_LINK[@]}")
 [ "$MODE" = lockstep ] && SERVER_EXTRA+=(--reliable)
 "$BUILD/hil_server/xvert_hil_server" "${SERVER_EXTRA[@]}" --fc "$FC_TARGET" --bind "$SERVER_ADDR:$SERVER_PORT" --partition "$PART" \
   --policy "$POLICY" --lost-ms "$LOST_MS" --latency-log "$OUT/latency_log.csv" --report-json "$OUT/hil_server.json" \

@@ -6,7 +6,7 @@
 #   3. runs the whole HITL loop on loopback in real time: xvert_rt_sim,
 #      xvert_hil_server and xvert_fc_emulator, the benchmark maneuver with one
 #      controller, and ends with the latency report and the tracking metrics
-#      (out/hitl: reports, latency log, ground truth).
+#      (out/hitl: reports, latency log, ground truth; PNG plots in out/hitl/report).
 #   scripts/main.sh [--controller BNC|NDI|INDI] [--sil-only]
 # The build's output goes to stderr so that stdout is the results.
 set -euo pipefail
@@ -31,3 +31,4 @@ echo
 echo
 echo "HITL loop on loopback, real time: xvert_rt_sim + xvert_hil_server + xvert_fc_emulator ($CONTROLLER, HITL gains of 4.4.2), 85 s"
 bash "$ROOT/scripts/hitl_loop.sh" --controller "$CONTROLLER" --out "$ROOT/out/hitl"
+/usr/bin/python3 "$ROOT/scripts/report.py" "$ROOT/out/hitl" --out "$ROOT/out/hitl/report"  # PNG plots of that run

@@ -32,11 +32,62 @@ target_compile_definitions(sim_bench PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_
 # pace real-time loops on a 2-core machine.
 if(TARGET xvert_rt_sim AND TARGET xvert_listen)
   foreach(t frames_reach_reader lockstep_deterministic dds_across_netns signal_and_refusal
-            hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot)
+            hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot hitl_loop_can)
     add_test(NAME integration.${t}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
     set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
   endforeach()
+endif()
+
+# Measure, re-tune, verify (scripts/retune.sh with BNC): about 3.5 minutes
+# of real-time loops and one tuning run.
+if(TARGET xvert_rt_sim AND TARGET xvert_hil_tune)
+  add_test(NAME integration.retune_verify
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/retune_verify.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(integration.retune_verify PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 480 RUN_SERIAL TRUE)
+endif()
+
+# The 5-minute soak of the whole loop at 200 Hz (scripts/soak.sh): 60,000
+# frames each accounted for, RSS flat after the first minute, summaries
+# every minute, the report's PNGs written.
+if(TARGET xvert_rt_sim AND TARGET xvert_hil_server)  # the script skips (77) without the emulator
+  add_test(NAME integration.soak_5min
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/soak_5min.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(integration.soak_5min PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
+
+# hil_monitor against a running loop (issue 6): rates, counts against the
+# processes' reports, an FC frozen with SIGSTOP shown within 2 s. (No
+# TARGET xvert_fc_emulator here: controllers/ defines it deferred, after
+# this file; the script skips, saying so, when it is not built.)
+if(TARGET xvert_hil_monitor AND TARGET xvert_rt_sim AND TARGET xvert_hil_server)
+  add_test(NAME integration.monitor_live
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/monitor_live.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(integration.monitor_live PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
+
+# A second DDS implementation reads the rig's topics (tests/interop): Cyclone
+# DDS from Debian, cyclonedds-dev (library, CMake package) and
+# cyclonedds-tools (idlc). Without them the test is registered as a skip
+# that says what is missing.
+find_package(CycloneDDS QUIET)
+find_program(XVERT_CYCLONE_IDLC idlc)
+if(CycloneDDS_FOUND AND XVERT_CYCLONE_IDLC AND TARGET xvert_rt_sim)
+  add_subdirectory(interop)
+else()
+  set(XVERT_CYCLONE_MISSING "")
+  if(NOT CycloneDDS_FOUND)
+    string(APPEND XVERT_CYCLONE_MISSING " the CycloneDDS CMake package (Debian cyclonedds-dev)")
+  endif()
+  if(NOT XVERT_CYCLONE_IDLC)
+    string(APPEND XVERT_CYCLONE_MISSING " idlc (Debian cyclonedds-tools)")
+  endif()
+  if(NOT TARGET xvert_rt_sim)
+    string(APPEND XVERT_CYCLONE_MISSING " the xvert_rt_sim target")
+  endif()
+  add_test(NAME interop.cyclone_reads_fast_dds
+           COMMAND sh -c "echo 'SKIP: Cyclone DDS interoperability test not built: missing${XVERT_CYCLONE_MISSING}'; exit 77")
+  set_tests_properties(interop.cyclone_reads_fast_dds PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # The emulated flight controller against its protocol (a shell test; exit

@@ -1,11 +1,15 @@
 // xvert_fc_emulator: the flight controller of the HITL rig emulated on
 // Linux. The same portable code as the Nano 33 IoT firmware
 // (xvert::ctrl::FlightController) behind the same FC-link protocol
-// (xvert/link/protocol.hpp, drivers/PROTOCOL.md) over UDP, so that hil_server
+// (xvert/link/protocol.hpp, drivers/PROTOCOL.md) over UDP, or over CAN / CAN
+// FD with --transport can (frames as drivers/PROTOCOL.md, "CAN mapping"
+// prescribes: the downlink reassembled, the reply fragmented), so that hil_server
 // and rt_sim can run HITL without the board, and so that the board's
 // behaviour on the link (echoes, counters, boot_id, drops) has a reference.
 //
-// Per datagram, as the firmware does (controllers/arduino/xvert_fc/xvert_fc.ino):
+// Per datagram (over CAN: per reassembled downlink, stamped with the kernel's
+// receive time of its last fragment), as the firmware does
+// (controllers/arduino/xvert_fc/xvert_fc.ino):
 //   1. decode; on any DecodeError drop it, count it by reason, do not reply;
 //   2. on the first valid frame of a new run_id, Reset(q_hover, sonar_m);
 //   3. FlightController::Step(z, y_ref);
@@ -14,7 +18,8 @@
 //   5. fc_proc_ns = now - the datagram's receive timestamp (the kernel's
 //      SO_TIMESTAMPNS stamp unless --user-rx-timestamps), measured just
 //      before encoding and sending;
-//   6. reply to the source of that datagram; loop_counter +1 per reply.
+//   6. reply to the source of that datagram (over CAN: on the uplink id,
+//      fragment headers carrying echo_seq mod 8); loop_counter +1 per reply.
 // boot_id is random and non-zero at start; the first reply after a boot has
 // the estimator_reset flag. --reboot-after N simulates a reboot after every
 // N replies since the last boot (test aid): new boot_id, loop_counter back
@@ -41,10 +46,13 @@
 #include <CLI/CLI.hpp>
 
 #include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/link/can_link.hpp"
+#include "xvert/link/can_transport.hpp"
 #include "xvert/link/protocol.hpp"
 #include "xvert/link/udp_transport.hpp"
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/latency_histogram.hpp"
+#include "xvert/rt/process_memory.hpp"
 #include "xvert/rt/realtime.hpp"
 #include "xvert/sim/experiment.hpp"
 
@@ -117,6 +125,7 @@ class EmulatedFc {
     std::uint64_t dropped_booting = 0;  // datagrams that arrived during a reboot's downtime
     std::array<std::uint64_t, link::kDecodeErrorCount> drops{};  // by DecodeError (kOk unused)
     rt::LatencyHistogram proc_ns;
+    rt::LatencyHistogram proc_window_ns;  // since the last soak summary (ResetWindow)
     std::uint64_t drops_total() const {
       std::uint64_t n = 0;
       for (std::uint64_t d : drops) n += d;
@@ -133,16 +142,35 @@ class EmulatedFc {
   std::uint32_t boot_id() const { return boot_id_; }
   std::uint32_t first_boot_id() const { return first_boot_id_; }
   const Stats& stats() const { return stats_; }
+  void ResetWindow() { stats_.proc_window_ns.Reset(); }
+
+  // One received downlink, whatever carried it.
+  struct Received {
+    const std::uint8_t* buf = nullptr;
+    std::size_t len = 0;
+    std::size_t wire_len = 0;
+    bool truncated = false;
+    std::int64_t rx_mono_ns = 0;
+    const sockaddr_in* source = nullptr;  // UDP; null over CAN
+  };
 
   // One received datagram: decode, step, wait, reply. Real-time safe.
   void Handle(link::UdpTransport& udp, const std::uint8_t* buf, const link::UdpTransport::Datagram& dg) {
+    const Received m{buf, dg.len, dg.wire_len, dg.truncated, dg.rx_mono_ns, &dg.source};
+    HandleMessage(m, [&](const std::uint8_t* tx, std::size_t n, std::uint32_t) { return udp.SendTo(dg.source, tx, n); });
+  }
+
+  // The same for any transport: send(bytes, len, echo_seq) puts the reply on
+  // the link and says whether it went out. Real-time safe if send is.
+  template <typename SendFn>
+  void HandleMessage(const Received& dg, SendFn&& send) {
     ++stats_.datagrams;
     if (dg.rx_mono_ns < booting_until_ns_) {
       ++stats_.dropped_booting;  // the board is still booting: nobody listens
       return;
     }
     link::Downlink d;
-    const link::DecodeError e = dg.truncated ? link::DecodeError::kTooLong : link::DecodeDownlink(buf, dg.len, &d);
+    const link::DecodeError e = dg.truncated ? link::DecodeError::kTooLong : link::DecodeDownlink(dg.buf, dg.len, &d);
     if (e != link::DecodeError::kOk) {
       Drop(e, dg);
       return;
@@ -193,10 +221,11 @@ class EmulatedFc {
     const std::size_t n = link::EncodeUplink(u, tx, sizeof tx);
     ++loop_counter_;
     fresh_boot_ = false;
-    if (udp.SendTo(dg.source, tx, n)) {
+    if (send(tx, n, u.echo_seq)) {
       ++stats_.replies;
       ++replies_since_boot_;
       stats_.proc_ns.Record(proc);
+      stats_.proc_window_ns.Record(proc);
     } else {
       ++stats_.send_failed;
     }
@@ -237,11 +266,12 @@ class EmulatedFc {
     }
   }
 
-  void Drop(link::DecodeError e, const link::UdpTransport::Datagram& dg) {
+  void Drop(link::DecodeError e, const Received& dg) {
     const auto i = static_cast<std::size_t>(e);
     if (stats_.drops[i]++ == 0 && !opt_.quiet) {
       std::fprintf(stderr, "xvert_fc_emulator: dropped %zu-byte datagram from %s: %s (further ones counted, not printed)\n",
-                   dg.wire_len, FormatSource(dg.source).c_str(), link::ToString(e));
+                   dg.wire_len, dg.source != nullptr ? FormatSource(*dg.source).c_str() : "the CAN bus",
+                   link::ToString(e));
     }
   }
 
@@ -295,6 +325,67 @@ bool WriteStatsJson(const std::string& path, const std::string& config_json, con
   return std::fclose(f) == 0 && ok;
 }
 
+// Soak summaries (--summary-every-s): a text line on stderr and a JSON line
+// per window, with the window's and the run's counts and processing times
+// and the RSS. Formats into stack buffers: no allocation in the loop.
+struct SummaryWriter {
+  std::FILE* jsonl = nullptr;
+  std::uint64_t index = 0;
+  std::int64_t t0_ns = 0, last_ns = 0;
+  std::uint64_t datagrams = 0, valid = 0, replies = 0, dropped = 0, send_failed = 0, boots = 0;
+
+  void Write(const EmulatedFc& fc, bool final_window) {
+    const std::int64_t now = rt::MonotonicNs();
+    const EmulatedFc::Stats& s = fc.stats();
+    const rt::LatencySummary w = s.proc_window_ns.Summary(), a = s.proc_ns.Summary();
+    const rt::ProcessMemory mem = rt::ReadProcessMemory();
+    const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+    const auto l = [](std::int64_t v) { return static_cast<long long>(v); };
+    const double window_s = static_cast<double>(now - last_ns) * 1e-9;
+    std::fprintf(stderr,
+                 "[fc] summary %llu%s: %.0f s, datagrams %llu (total %llu), replies %llu (total %llu), dropped %llu, "
+                 "send failed %llu | proc [us] window p50 %.1f p99 %.1f max %.1f, total p99 %.1f max %.1f | RSS %.1f MiB\n",
+                 u(index), final_window ? " (final)" : "", window_s, u(s.datagrams - datagrams), u(s.datagrams),
+                 u(s.replies - replies), u(s.replies), u(s.drops_total() - dropped), u(s.send_failed - send_failed),
+                 static_cast<double>(w.p50_ns) * 1e-3, static_cast<double>(w.p99_ns) * 1e-3,
+                 static_cast<double>(w.max_ns) * 1e-3, static_cast<double>(a.p99_ns) * 1e-3,
+                 static_cast<double>(a.max_ns) * 1e-3, static_cast<double>(mem.rss_kib) / 1024.0);
+    if (jsonl != nullptr) {
+      const char* kCounts = "\"datagrams\": %llu, \"valid\": %llu, \"replies\": %llu, \"dropped\": %llu, "
+                            "\"send_failed\": %llu, \"boots\": %llu";
+      const char* kProc = "{\"count\": %llu, \"min_ns\": %lld, \"p50_ns\": %lld, \"p90_ns\": %lld, "
+                          "\"p99_ns\": %lld, \"p999_ns\": %lld, \"max_ns\": %lld}";
+      std::fprintf(jsonl,
+                   "{\"process\": \"fc_emulator\", \"type\": \"summary\", \"index\": %llu, \"final\": %s, "
+                   "\"unix_s\": %.3f, \"elapsed_s\": %.3f, \"window_s\": %.3f, \"rss_kib\": %lld, "
+                   "\"hwm_kib\": %lld, \"window\": {",
+                   u(index), final_window ? "true" : "false", static_cast<double>(rt::RealtimeNs()) * 1e-9,
+                   static_cast<double>(now - t0_ns) * 1e-9, window_s, l(mem.rss_kib), l(mem.hwm_kib));
+      std::fprintf(jsonl, kCounts, u(s.datagrams - datagrams), u(s.valid - valid), u(s.replies - replies),
+                   u(s.drops_total() - dropped), u(s.send_failed - send_failed), u(s.boots - boots));
+      std::fputs(", \"proc\": ", jsonl);
+      std::fprintf(jsonl, kProc, u(w.count), l(w.min_ns), l(w.p50_ns), l(w.p90_ns), l(w.p99_ns), l(w.p999_ns),
+                   l(w.max_ns));
+      std::fputs("}, \"total\": {", jsonl);
+      std::fprintf(jsonl, kCounts, u(s.datagrams), u(s.valid), u(s.replies), u(s.drops_total()), u(s.send_failed),
+                   u(s.boots));
+      std::fputs(", \"proc\": ", jsonl);
+      std::fprintf(jsonl, kProc, u(a.count), l(a.min_ns), l(a.p50_ns), l(a.p90_ns), l(a.p99_ns), l(a.p999_ns),
+                   l(a.max_ns));
+      std::fputs("}}\n", jsonl);
+      std::fflush(jsonl);
+    }
+    ++index;
+    last_ns = now;
+    datagrams = s.datagrams;
+    valid = s.valid;
+    replies = s.replies;
+    dropped = s.drops_total();
+    send_failed = s.send_failed;
+    boots = s.boots;
+  }
+};
+
 std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
@@ -303,6 +394,132 @@ std::string JsonString(const std::string& s) {
     out += c;
   }
   return out + "\"";
+}
+
+// --transport can: the loop over a SocketCAN interface. The downlink's
+// frames are reassembled (frames of the uplink id, i.e. another FC on the
+// bus, are counted as rejected source), each complete downlink is handled
+// as a datagram would be, and the reply goes out as frames on the uplink id.
+// (No soak summaries over CAN yet.)
+struct CanRun {
+  link::CanConfig can;
+  int fifo = 0, cpu = -1;
+  double duration_s = 0.0;
+  bool quiet = false;
+  std::string stats_json;
+  std::string config_json;  // the common "key": value lines of the stats JSON
+};
+
+int RunOverCan(EmulatedFc& fc, const CanRun& a) {
+  std::string err;
+  std::unique_ptr<link::CanTransport> can = link::CanTransport::Open(a.can, &err);
+  if (!can) {
+    std::fprintf(stderr, "xvert_fc_emulator: %s\n", err.c_str());
+    return 2;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  rt::RealtimeGrant grant;
+  if (a.fifo > 0) {
+    rt::RealtimeRequest req;
+    req.priority = a.fifo;
+    req.cpu = a.cpu;
+    grant = rt::EnterRealtime(req);
+    if (!grant.note.empty()) std::fprintf(stderr, "xvert_fc_emulator: %s\n", grant.note.c_str());
+  } else if (a.cpu >= 0) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(a.cpu, &one);
+    if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0) {
+      grant.pinned = true;
+      grant.cpu = a.cpu;
+    } else {
+      std::fprintf(stderr, "xvert_fc_emulator: pinning to CPU %d refused\n", a.cpu);
+    }
+  }
+  if (!a.quiet) {
+    std::printf("xvert_fc_emulator: over CAN %s (%s, downlink id 0x%03X, uplink id 0x%03X), boot_id 0x%08x\n",
+                a.can.interface.c_str(), a.can.fd ? "FD" : "classic", link::CanDownlinkId(a.can.base_id),
+                link::CanUplinkId(a.can.base_id), fc.boot_id());
+    std::fflush(stdout);
+  }
+
+  // ---- The loop: real-time safe from here on.
+  link::CanMessageReceiver rx(a.can.base_id, /*take_downlink=*/true, /*take_uplink=*/false);
+  std::uint64_t reply_send_failed = 0;
+  auto send = [&](const std::uint8_t* tx, std::size_t n, std::uint32_t echo_seq) {
+    link::CanFrame frames[link::kCanMaxFragments];
+    const std::size_t k = link::Fragment(tx, n, link::CanUplinkId(a.can.base_id),
+                                         static_cast<std::uint8_t>(echo_seq & link::kCanSeqMask), a.can.fd, frames,
+                                         link::kCanMaxFragments);
+    for (std::size_t i = 0; i < k; ++i) {
+      if (!can->Send(frames[i])) {
+        ++reply_send_failed;  // the rest would not make a message: the server counts the frame lost
+        return false;
+      }
+    }
+    return k > 0;
+  };
+  const std::int64_t t0 = rt::MonotonicNs();
+  const std::int64_t end = a.duration_s > 0.0 ? t0 + static_cast<std::int64_t>(a.duration_s * 1e9) : INT64_MAX;
+  link::CanFrame f;
+  std::int64_t rx_ns = 0;
+  while (g_stop == 0) {
+    const std::int64_t now = rt::MonotonicNs();
+    if (now >= end) break;
+    if (!can->WaitReadable(std::min(kPollNs, end - now))) continue;
+    while (can->Receive(&f, &rx_ns)) {
+      if (rx.Push(f) != link::CanDirection::kDownlink) continue;
+      const EmulatedFc::Received m{rx.message(link::CanDirection::kDownlink), link::kDownlinkSize, link::kDownlinkSize,
+                                   false, rx_ns, nullptr};
+      fc.HandleMessage(m, send);
+    }
+  }
+  const double elapsed_s = static_cast<double>(rt::MonotonicNs() - t0) * 1e-9;
+  if (grant.fifo) rt::ReturnToNormal();
+
+  // ---- Reporting.
+  const EmulatedFc::Stats& s = fc.stats();
+  const link::CanTransport::Counters cc = can->counters();
+  const link::CanMessageReceiver::Counters rc = rx.counters();
+  const link::Reassembler::Counters& d = rc.downlink;
+  const rt::LatencySummary p = s.proc_ns.Summary();
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::printf("xvert_fc_emulator: %llu downlinks, %llu valid, %llu replies, %llu dropped, %llu send failed; CAN frames "
+              "received %llu, sent %llu (refused %llu), uplink id from another node %llu; reassembly: complete %llu, "
+              "dropped incomplete %llu, duplicate %llu, out of order %llu, bad header %llu, wrong length %llu; "
+              "proc p50 %.1f us p99 %.1f us max %.1f us, %llu boot(s), %llu run reset(s), %.1f s%s\n",
+              u(s.datagrams), u(s.valid), u(s.replies), u(s.drops_total()), u(s.send_failed), u(cc.received), u(cc.sent),
+              u(cc.send_failed), u(rc.foreign_id), u(d.complete), u(d.dropped_incomplete), u(d.duplicate_fragments),
+              u(d.out_of_order_fragments), u(d.bad_header), u(d.wrong_length), static_cast<double>(p.p50_ns) * 1e-3,
+              static_cast<double>(p.p99_ns) * 1e-3, static_cast<double>(p.max_ns) * 1e-3, u(s.boots), u(s.run_resets),
+              elapsed_s, g_stop != 0 ? " (interrupted)" : "");
+  std::fflush(stdout);
+  if (!a.stats_json.empty()) {
+    link::UdpTransport::Counters c;
+    c.received = cc.received;
+    c.rejected_source = rc.foreign_id;
+    c.receive_errors = cc.receive_errors;
+    c.sent = cc.sent;
+    c.send_failed = cc.send_failed;
+    char can_json[640];
+    std::snprintf(can_json, sizeof can_json,
+                  "  \"can\": {\"interface\": %s, \"fd\": %s, \"base_id\": %u, \"foreign_id\": %llu, "
+                  "\"reply_send_failed\": %llu, \"downlink_reassembly\": {\"complete\": %llu, \"dropped_incomplete\": "
+                  "%llu, \"duplicate_fragments\": %llu, \"out_of_order_fragments\": %llu, \"bad_header\": %llu, "
+                  "\"wrong_length\": %llu}},\n",
+                  JsonString(a.can.interface).c_str(), a.can.fd ? "true" : "false", a.can.base_id, u(rc.foreign_id),
+                  u(reply_send_failed), u(d.complete), u(d.dropped_incomplete), u(d.duplicate_fragments),
+                  u(d.out_of_order_fragments), u(d.bad_header), u(d.wrong_length));
+    const std::string config = a.config_json + "  \"transport\": \"can\",\n" + can_json + "  \"sched_fifo\": " +
+                               (grant.fifo ? "true" : "false") + ",\n" + "  \"cpu\": " +
+                               std::to_string(grant.pinned ? grant.cpu : -1) + ",\n";
+    if (!WriteStatsJson(a.stats_json, config, fc, c, elapsed_s, g_stop != 0)) {
+      std::fprintf(stderr, "xvert_fc_emulator: --stats-json '%s': cannot write\n", a.stats_json.c_str());
+      return 1;
+    }
+  }
+  return 0;
 }
 
 }  // namespace
@@ -342,6 +559,19 @@ int main(int argc, char** argv) {
                "time from recvmsg's return instead of the kernel's receive stamp");
   app.add_flag("--quiet", quiet, "no start-up line and no per-drop lines (the summary is still printed)");
   app.add_option("--stats-json", stats_json, "write the counters and the processing-time percentiles here on exit");
+  double summary_every_s = 0.0;
+  std::string summary_jsonl;
+  app.add_option("--summary-every-s", summary_every_s, "a soak summary line every S seconds (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--summary-jsonl", summary_jsonl, "the soak summaries as JSON lines here");
+  // The link: UDP (--bind, --port, --server) or CAN (drivers/PROTOCOL.md, "CAN mapping").
+  std::string transport = "udp", can_base = "0x120";
+  CanRun can_run;
+  can_run.can.interface = "can0";
+  app.add_option("--transport", transport, "the FC link: udp | can")->check(CLI::IsMember({"udp", "can"}));
+  app.add_option("--can-if", can_run.can.interface, "CAN: the SocketCAN interface (e.g. can0, vcan0)");
+  app.add_flag("--can-fd", can_run.can.fd, "CAN: CAN FD frames instead of classic 8-byte frames");
+  app.add_option("--can-base-id", can_base, "CAN: the rig's base id, even (downlink base, uplink base + 1)");
   CLI11_PARSE(app, argc, argv);
 
   ctrl::ControllerKind kind;
@@ -372,6 +602,36 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_fc_emulator: %s: Configure() rejects parameter '%s'\n", cfg.gains_path.c_str(),
                  fc.config_error());
     return 2;
+  }
+
+  if (transport == "can") {
+    std::size_t used = 0;
+    unsigned long base = 0;
+    try {
+      base = std::stoul(can_base, &used, 0);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != can_base.size() || !link::IsValidCanBaseId(static_cast<std::uint32_t>(base))) {
+      std::fprintf(stderr, "xvert_fc_emulator: --can-base-id '%s' must be an even id at most 0x7FE\n", can_base.c_str());
+      return 2;
+    }
+    can_run.can.base_id = static_cast<std::uint32_t>(base);
+    can_run.can.kernel_timestamps = !user_rx_timestamps;
+    can_run.fifo = fifo;
+    can_run.cpu = cpu;
+    can_run.duration_s = duration_s;
+    can_run.quiet = quiet;
+    can_run.stats_json = stats_json;
+    can_run.config_json = "  \"controller\": " + JsonString(ctrl::ToString(kind)) + ",\n" +
+                          "  \"gains\": " + JsonString(cfg.gains_path) + ",\n" +
+                          "  \"config_hash\": " + JsonString(config_hash) + ",\n" +
+                          "  \"kernel_timestamps\": " + (user_rx_timestamps ? "false" : "true") + ",\n" +
+                          "  \"proc_delay_us\": " + std::to_string(proc_delay_us) + ",\n" +
+                          "  \"proc_jitter_us\": " + std::to_string(proc_jitter_us) + ",\n" +
+                          "  \"seed\": " + std::to_string(seed) + ",\n" +
+                          "  \"reboot_after\": " + std::to_string(reboot_after) + ",\n";
+    return RunOverCan(fc, can_run);
   }
 
   link::UdpConfig uc;
@@ -421,8 +681,22 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
 
+  SummaryWriter summary;
+  static char summary_buffer[8192];  // the JSON lines' stdio buffer, so that no write allocates one
+  if (summary_every_s > 0.0 && !summary_jsonl.empty()) {
+    summary.jsonl = std::fopen(summary_jsonl.c_str(), "w");
+    if (summary.jsonl == nullptr) {
+      std::fprintf(stderr, "xvert_fc_emulator: --summary-jsonl '%s': cannot open for writing\n", summary_jsonl.c_str());
+      return 2;
+    }
+    std::setvbuf(summary.jsonl, summary_buffer, _IOFBF, sizeof summary_buffer);
+  }
+  const auto summary_ns = static_cast<std::int64_t>(summary_every_s * 1e9);
+
   // ---- The loop: real-time safe from here on.
   const std::int64_t t0 = rt::MonotonicNs();
+  summary.t0_ns = summary.last_ns = t0;
+  std::int64_t next_summary = t0 + summary_ns;
   const std::int64_t end = duration_s > 0.0 ? t0 + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
   std::uint8_t buf[kRxCapacity];
   link::UdpTransport::Datagram dg;
@@ -430,7 +704,14 @@ int main(int argc, char** argv) {
   while (g_stop == 0) {
     const std::int64_t now = rt::MonotonicNs();
     if (now >= end) break;
-    if (!udp->WaitReadable(std::min(kPollNs, end - now))) continue;
+    if (summary_ns > 0 && now >= next_summary) {
+      next_summary = std::max(next_summary + summary_ns, now + 1);
+      summary.Write(fc, false);
+      fc.ResetWindow();
+    }
+    const std::int64_t wait_ns = std::min(kPollNs, end - now);
+    if (!udp->WaitReadable(summary_ns > 0 ? std::min(wait_ns, std::max<std::int64_t>(next_summary - now, 1)) : wait_ns))
+      continue;
     while (udp->Receive(buf, sizeof buf, &dg)) fc.Handle(*udp, buf, dg);
     const std::uint64_t rejects = udp->counters().rejected_source;
     if (rejects != rejects_seen) {
@@ -440,6 +721,8 @@ int main(int argc, char** argv) {
   }
   const double elapsed_s = static_cast<double>(rt::MonotonicNs() - t0) * 1e-9;
   if (grant.fifo) rt::ReturnToNormal();
+  if (summary_ns > 0) summary.Write(fc, true);
+  if (summary.jsonl != nullptr) std::fclose(summary.jsonl);
 
   // ---- Reporting.
   const EmulatedFc::Stats& s = fc.stats();

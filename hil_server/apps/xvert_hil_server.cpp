@@ -1,5 +1,5 @@
 // xvert_hil_server: bridges the simulator's DDS topics and the flight
-// controller's UDP link, and measures every exchange (round trip, FC time,
+// controller's link (UDP, or CAN with --transport can), and measures every exchange (round trip, FC time,
 // network, jitter; on time / late / lost / duplicate / out of order).
 #include <cstdio>
 #include <fstream>
@@ -22,14 +22,25 @@ int main(int argc, char** argv) {
   int domain = -1, cpu = -2, dscp = -1, sock_priority = -1;
   bool no_shm = false, quiet = false, reliable = false;
   std::vector<std::string> peers;
-  app.add_option("--rig", rig_path, "rig settings (DDS domain, partition, QoS; loop rate)");
+  app.add_option("--rig", rig_path, "rig settings (DDS domain, partition, QoS; loop rate; the FC link)");
   app.add_option("--vehicle", vehicle_path, "vehicle parameters (the hover trim for --policy hover)");
-  app.add_option("--fc", fc, "the flight controller's address:port (the only accepted source)");
-  app.add_option("--bind", bind, "local address:port of the FC link");
+  app.add_option("--fc", fc, "the flight controller's address:port (the only accepted source; default: the rig's fc_link)");
+  app.add_option("--bind", bind, "local address:port of the FC link (default: the rig's fc_link)");
   app.add_option("--policy", policy, "for a lost reply: hold | hover | cut")->check(CLI::IsMember({"hold", "hover", "cut"}));
   app.add_option("--late-ms", late_ms, "a reply later than this is late (default: one simulator period)");
   app.add_option("--lost-ms", lost_ms, "a frame without a reply after this is lost");
   app.add_option("--latency-log", log_path, "CSV, one row per exchange");
+  double log_max_mb = 0.0, log_max_age_s = 0.0, summary_every_s = 0.0;
+  int log_keep = 4;
+  std::string summary_jsonl;
+  app.add_option("--latency-log-max-mb", log_max_mb, "rotate the latency log at this size [MiB] (0: never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--latency-log-max-age-s", log_max_age_s, "rotate the latency log at this age [s] (0: never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--latency-log-keep", log_keep, "rotated latency logs kept (.1 newest ... .K)")->check(CLI::Range(0, 1000));
+  app.add_option("--summary-every-s", summary_every_s, "a soak summary line every S seconds (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--summary-jsonl", summary_jsonl, "the soak summaries as JSON lines here");
   app.add_option("--report-json", report_json, "the final report as JSON");
   app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT/SIGTERM)");
   app.add_option("--domain", domain, "override the rig's DDS domain");
@@ -41,6 +52,15 @@ int main(int argc, char** argv) {
   app.add_option("--socket-priority", sock_priority, "SO_PRIORITY of the FC link's socket");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_flag("--reliable", reliable, "reliable frame and command streams (for a simulator in lockstep)");
+  // The FC link's transport (drivers/PROTOCOL.md, "Transport" and "CAN mapping").
+  std::string transport = "udp", can_if = "can0", can_base = "0x120", candump_log;
+  bool can_fd = false;
+  app.add_option("--transport", transport, "the FC link: udp (--fc, --bind) | can (--can-if); default: the rig's fc_link")
+      ->check(CLI::IsMember({"udp", "can"}));
+  app.add_option("--can-if", can_if, "CAN: the SocketCAN interface (e.g. can0, vcan0)");
+  app.add_flag("--can-fd", can_fd, "CAN: CAN FD frames (2 per message) instead of classic 8-byte frames");
+  app.add_option("--can-base-id", can_base, "CAN: the rig's base id, even (downlink base, uplink base + 1)");
+  app.add_option("--candump-log", candump_log, "CAN: every frame sent and received, in candump -l format");
   CLI11_PARSE(app, argc, argv);
 
   hil::ServerOptions o;
@@ -56,6 +76,17 @@ int main(int argc, char** argv) {
     o.cpu = cpu >= -1 ? cpu : rig.dds_cpu;
     o.rig_name = rig.name;
     o.rate_hz = rig.rate_hz;
+    // The FC link from the rig's fc_link section, unless a flag says otherwise.
+    if (app.count("--transport") == 0) transport = rig.fc_transport;
+    if (app.count("--fc") == 0) fc = rig.fc_address;
+    if (app.count("--bind") == 0) bind = rig.fc_bind;
+    if (app.count("--can-if") == 0) can_if = rig.can_interface;
+    if (app.count("--can-fd") == 0) can_fd = rig.can_fd;
+    if (app.count("--can-base-id") == 0) {
+      char b[16];
+      std::snprintf(b, sizeof b, "0x%X", static_cast<unsigned>(rig.can_base_id));
+      can_base = b;
+    }
     const double period_ms = 1000.0 / rig.rate_hz;
     o.monitor.late_after_ns = static_cast<std::int64_t>((late_ms > 0.0 ? late_ms : period_ms) * 1e6);
     o.hover_tau = static_cast<float>(xvert::sim::SolveHoverTrim(xvert::sim::VehicleModel(v)).tau_t0);
@@ -77,8 +108,33 @@ int main(int argc, char** argv) {
   }
   o.udp.dscp = dscp;
   o.udp.socket_priority = sock_priority;
+  hil::ParseTransport(transport, &o.transport);
+  o.can.interface = can_if;
+  o.can.fd = can_fd;
+  try {
+    std::size_t used = 0;
+    o.can.base_id = static_cast<std::uint32_t>(std::stoul(can_base, &used, 0));
+    if (used != can_base.size()) throw std::invalid_argument(can_base);
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "xvert_hil_server: --can-base-id '%s' is not a number\n", can_base.c_str());
+    return 2;
+  }
+  if (!xvert::link::IsValidCanBaseId(o.can.base_id)) {
+    std::fprintf(stderr, "xvert_hil_server: --can-base-id %s must be even and at most 0x7FE\n", can_base.c_str());
+    return 2;
+  }
+  if (!candump_log.empty() && o.transport != hil::FcTransport::kCan) {
+    std::fprintf(stderr, "xvert_hil_server: --candump-log needs --transport can\n");
+    return 2;
+  }
+  o.candump_log_path = candump_log;
   hil::ParsePolicy(policy, &o.policy);
   o.latency_log_path = log_path;
+  o.latency_log_max_bytes = static_cast<std::uint64_t>(log_max_mb * 1024.0 * 1024.0);
+  o.latency_log_max_age_s = log_max_age_s;
+  o.latency_log_keep = log_keep;
+  o.summary_every_s = summary_every_s;
+  o.summary_jsonl_path = summary_jsonl;
   o.reliable_streams = reliable;
   o.report_json_path = report_json;
   o.duration_s = duration;
@@ -86,7 +142,10 @@ int main(int argc, char** argv) {
 
   const std::atomic<bool>& stop = xvert::rt::InstallStopSignalHandlers();
   if (!quiet)
-    std::fprintf(stderr, "[hil] FC %s, bind %s, domain %d partition '%s', policy %s\n", fc.c_str(), bind.c_str(),
+    std::fprintf(stderr, "[hil] FC %s, domain %d partition '%s', policy %s\n",
+                 o.transport == hil::FcTransport::kCan
+                     ? ("CAN " + can_if + (can_fd ? " FD" : " classic") + " base id " + can_base).c_str()
+                     : ("UDP " + fc + ", bind " + bind).c_str(),
                  o.dds.domain_id, o.dds.partition.c_str(), policy.c_str());
   const hil::ServerResult r = hil::RunServer(o, &stop);
   if (!r.ok) {

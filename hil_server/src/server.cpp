@@ -8,12 +8,15 @@
 #include <cstdint>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <sstream>
 #include <thread>
 
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
+#include "xvert/rt/process_memory.hpp"
+#include "xvert/rt/rotating_file.hpp"
 #include "xvert/rt/stop_signal.hpp"
 #include "xvert/rt/run_metadata.hpp"
 #include "xvert/rt/spsc_queue.hpp"
@@ -98,6 +101,8 @@ void Add(LinkCounters& to, const LinkCounters& c) {
   to.outstanding += c.outstanding;
 }
 
+std::string Json(const rt::LatencySummary& s);  // below, with the reports
+
 // Log lines for bad input: the first few of each reason, then one in 1000,
 // so that a flood cannot flood the log.
 bool ShouldLog(std::uint64_t count) { return count <= 5 || count % 1000 == 0; }
@@ -111,7 +116,12 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   rt::PinCurrentThread(o.cpu);  // every thread created from here on inherits it
 
   std::string err;
-  auto transport = link::UdpTransport::Open(o.udp, &err);
+  FcLinkConfig link_cfg;
+  link_cfg.transport = o.transport;
+  link_cfg.udp = o.udp;
+  link_cfg.can = o.can;
+  link_cfg.candump_log_path = o.candump_log_path;
+  std::unique_ptr<FcLink> transport = FcLink::Open(link_cfg, &err);
   if (!transport) {
     res.error = "FC link: " + err;
     return res;
@@ -135,19 +145,34 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     res.error = "DDS endpoints: " + err;
     return res;
   }
-  std::FILE* log = nullptr;
+  rt::RotatingFile log;
   if (!o.latency_log_path.empty()) {
-    log = std::fopen(o.latency_log_path.c_str(), "w");
-    if (!log) {
-      res.error = o.latency_log_path + ": cannot open for writing";
+    // One comment line of metadata, then the header (readers that take '#'
+    // as a comment, e.g. pandas' comment='#', skip the first); every rotated
+    // file starts with both.
+    char meta[512];
+    std::snprintf(meta, sizeof meta, "# xvert latency log v1; rig %s; partition %s; rate_hz %g; late_ms %g; lost_ms %g\n",
+                  o.rig_name.empty() ? "-" : o.rig_name.c_str(), o.dds.partition.c_str(), o.rate_hz,
+                  double(o.monitor.late_after_ns) * 1e-6, double(o.monitor.lost_after_ns) * 1e-6);
+    rt::RotatingFile::Options lo;
+    lo.path = o.latency_log_path;
+    lo.max_bytes = o.latency_log_max_bytes;
+    lo.max_age_s = o.latency_log_max_age_s;
+    lo.keep = o.latency_log_keep;
+    lo.preamble = std::string(meta) +
+                  "run_id,seq,send_ns,rx_ns,rtt_ns,fc_ns,network_ns,class,out_of_order,boot_id,kernel_timestamp\n";
+    if (!log.Open(lo, &err)) {
+      res.error = err;
       return res;
     }
-    // One comment line of metadata, then the header (readers that take '#'
-    // as a comment, e.g. pandas' comment='#', skip the first).
-    std::fprintf(log, "# xvert latency log v1; rig %s; partition %s; rate_hz %g; late_ms %g; lost_ms %g\n",
-                 o.rig_name.empty() ? "-" : o.rig_name.c_str(), o.dds.partition.c_str(), o.rate_hz,
-                 double(o.monitor.late_after_ns) * 1e-6, double(o.monitor.lost_after_ns) * 1e-6);
-    std::fputs("run_id,seq,send_ns,rx_ns,rtt_ns,fc_ns,network_ns,class,out_of_order,boot_id,kernel_timestamp\n", log);
+  }
+  std::FILE* summary_jsonl = nullptr;
+  if (o.summary_every_s > 0.0 && !o.summary_jsonl_path.empty()) {
+    summary_jsonl = std::fopen(o.summary_jsonl_path.c_str(), "w");
+    if (!summary_jsonl) {
+      res.error = o.summary_jsonl_path + ": cannot open for writing";
+      return res;
+    }
   }
 
   auto sent_q = std::make_unique<rt::SpscQueue<SentRecord, 8192>>();
@@ -158,6 +183,25 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     return o.duration_s > 0.0 && double(rt::MonotonicNs() - t_start) * 1e-9 >= o.duration_s;
   };
 
+  // What the DDS hop delivered: every frame taken, and the gaps in a run's
+  // sequence (frames rt_sim published that never arrived: the periodic
+  // streams are best effort). Downlink thread only, but for the counters.
+  std::atomic<std::uint64_t> frames_taken{0}, frames_missed{0};
+  std::uint32_t taken_run = 0;
+  std::uint64_t taken_next = 0;
+  bool taken_any = false;
+  auto count_taken = [&](std::uint32_t rid, std::uint64_t seq) {
+    frames_taken.fetch_add(1, std::memory_order_relaxed);
+    const bool new_run = !taken_any || rid != taken_run;
+    if (new_run ? seq > 0 : seq > taken_next)
+      frames_missed.fetch_add(new_run ? seq : seq - taken_next, std::memory_order_relaxed);
+    if (new_run || seq >= taken_next) {
+      taken_run = rid;
+      taken_next = seq + 1;
+      taken_any = true;
+    }
+  };
+
   // Downlink: every frame out to the FC.
   rt::LatencyHistogram dds_hop_out;
   std::uint64_t sent_dropped = 0, sensors_clamped = 0;
@@ -166,6 +210,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     std::array<std::uint8_t, link::kDownlinkSize> buf{};
     while (!done.load(std::memory_order_acquire)) {
       if (!frames->WaitTake(&f, milliseconds(20))) continue;
+      count_taken(f.run_id(), f.seq());
       const std::int64_t now = rt::MonotonicNs();
       dds_hop_out.Record(now - static_cast<std::int64_t>(f.send_mono_ns()));
       link::Downlink d{};
@@ -201,25 +246,28 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
         ++sent_dropped;
         continue;
       }
-      transport->Send(buf.data(), n);
+      transport->Send(buf.data(), n, d.seq);
     }
   });
 
   // Log writer.
-  std::uint64_t log_rows = 0;
+  std::atomic<std::uint64_t> log_rows{0}, log_rotations{0};
   std::thread logger([&] {
     LogRecord r;
+    char row[256];
     for (;;) {
       const bool finishing = done.load(std::memory_order_acquire);
       bool any = false;
       while (log_q->Pop(&r)) {
         any = true;
-        if (!log) continue;
+        if (!log.is_open()) continue;
         const char* cls = r.cls == kLostClass ? "lost" : ToString(static_cast<ReplyClass>(r.cls));
-        std::fprintf(log, "%u,%u,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%s,%d,%u,%d\n", r.run_id,
-                     r.seq, r.send_ns, r.rx_ns, r.rtt_ns, r.fc_ns, r.network_ns, cls, r.out_of_order ? 1 : 0,
-                     r.boot_id, r.kernel_timestamp ? 1 : 0);
-        ++log_rows;
+        const int n = std::snprintf(row, sizeof row, "%u,%u,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64
+                                    ",%s,%d,%u,%d\n", r.run_id, r.seq, r.send_ns, r.rx_ns, r.rtt_ns, r.fc_ns,
+                                    r.network_ns, cls, r.out_of_order ? 1 : 0, r.boot_id, r.kernel_timestamp ? 1 : 0);
+        if (n > 0 && log.Write(row, std::min(sizeof row - 1, static_cast<std::size_t>(n))))
+          log_rows.fetch_add(1, std::memory_order_relaxed);
+        log_rotations.store(log.rotations(), std::memory_order_relaxed);
       }
       if (finishing && !any) break;
       if (!any) std::this_thread::sleep_for(milliseconds(20));
@@ -289,7 +337,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     m.replies_lost(previous_runs.lost + c.lost);
     m.replies_duplicate(previous_runs.duplicate + c.duplicate);
     m.replies_out_of_order(previous_runs.out_of_order + c.out_of_order);
-    std::uint64_t rejected = transport->counters().rejected_source + res.oversized + res.other_run;
+    std::uint64_t rejected = transport->counters().rejected() + res.oversized + res.other_run;
     for (auto e : res.decode_errors) rejected += e;
     m.rejected_packets(rejected);
     m.fc_reboots(previous_runs.reboots + c.reboots);
@@ -317,13 +365,86 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     rtt_window.Reset();
   };
 
+  // Soak summaries: the window since the previous one beside the whole run.
+  rt::LatencyHistogram rtt_summary;
+  const auto summary_period_ns = static_cast<std::int64_t>(o.summary_every_s * 1e9);
+  std::int64_t next_summary = t_start + summary_period_ns, last_summary = t_start;
+  LinkCounters summary_prev{};
+  std::uint64_t summary_prev_taken = 0, summary_prev_missed = 0, summary_prev_commands = 0, summary_prev_rows = 0,
+                summary_prev_log_dropped = 0;
+  auto write_summary = [&](bool final_window) {
+    if (summary_period_ns <= 0) return;
+    const std::int64_t now = rt::MonotonicNs();
+    LinkCounters t = previous_runs;
+    Add(t, monitor->counters());
+    const std::uint64_t taken = frames_taken.load(std::memory_order_relaxed);
+    const std::uint64_t missed = frames_missed.load(std::memory_order_relaxed);
+    const std::uint64_t rows = log_rows.load(std::memory_order_relaxed);
+    rt::LatencyHistogram rtt_total = rtt_all;
+    rtt_total.Merge(monitor->rtt());
+    const rt::LatencySummary w = rtt_summary.Summary(), a = rtt_total.Summary();
+    const rt::ProcessMemory mem = rt::ReadProcessMemory();
+    const LinkCounters& p = summary_prev;
+    std::fprintf(stderr,
+                 "[hil] summary %" PRIu64 "%s: %.0f s, frames %" PRIu64 " (total %" PRIu64 "): on time %" PRIu64
+                 " late %" PRIu64 " lost %" PRIu64 " (total answered %" PRIu64 " + lost %" PRIu64 " + outstanding %" PRIu64
+                 " of %" PRIu64 ") | rtt [us] window p50 %.0f p99 %.0f p99.9 %.0f max %.0f, total p99 %.0f max %.0f | "
+                 "jitter %.1f us | RSS %.1f MiB\n",
+                 res.summaries, final_window ? " (final)" : "", double(now - last_summary) * 1e-9,
+                 t.frames_sent - p.frames_sent, t.frames_sent, t.on_time - p.on_time, t.late - p.late, t.lost - p.lost,
+                 t.on_time + t.late, t.lost, t.outstanding, t.frames_sent, double(w.p50_ns) * 1e-3,
+                 double(w.p99_ns) * 1e-3, double(w.p999_ns) * 1e-3, double(w.max_ns) * 1e-3, double(a.p99_ns) * 1e-3,
+                 double(a.max_ns) * 1e-3, monitor->jitter_ns() * 1e-3, double(mem.rss_kib) / 1024.0);
+    if (summary_jsonl) {
+      auto counts = [&](const LinkCounters& c, const LinkCounters& b, std::uint64_t tk, std::uint64_t ms,
+                        std::uint64_t cm, std::uint64_t rw, std::uint64_t ld) {
+        std::ostringstream os;
+        os << "\"frames_taken\": " << tk << ", \"frames_missed\": " << ms << ", \"frames_sent\": "
+           << c.frames_sent - b.frames_sent << ", \"on_time\": " << c.on_time - b.on_time << ", \"late\": "
+           << c.late - b.late << ", \"lost\": " << c.lost - b.lost << ", \"duplicate\": " << c.duplicate - b.duplicate
+           << ", \"out_of_order\": " << c.out_of_order - b.out_of_order << ", \"after_loss\": "
+           << c.after_loss - b.after_loss << ", \"unknown\": " << c.unknown - b.unknown << ", \"reboots\": "
+           << c.reboots - b.reboots << ", \"commands_published\": " << cm << ", \"log_rows\": " << rw
+           << ", \"log_dropped\": " << ld;
+        return os.str();
+      };
+      const std::uint64_t log_dropped = res.log_dropped;
+      std::ostringstream os;
+      os.precision(9);
+      os << "{\"process\": \"hil_server\", \"type\": \"summary\", \"index\": " << res.summaries
+         << ", \"final\": " << (final_window ? "true" : "false") << ", \"unix_s\": " << std::fixed
+         << double(rt::RealtimeNs()) * 1e-9 << std::defaultfloat
+         << ", \"elapsed_s\": " << double(now - t_start) * 1e-9 << ", \"window_s\": "
+         << double(now - last_summary) * 1e-9 << ", \"rss_kib\": " << mem.rss_kib << ", \"hwm_kib\": " << mem.hwm_kib
+         << ", \"jitter_ns\": " << monitor->jitter_ns() << ", \"log_rotations\": " << log_rotations.load(std::memory_order_relaxed)
+         << ", \"window\": {"
+         << counts(t, p, taken - summary_prev_taken, missed - summary_prev_missed,
+                   res.commands_published - summary_prev_commands, rows - summary_prev_rows,
+                   log_dropped - summary_prev_log_dropped)
+         << ", \"rtt\": " << Json(w) << "}, \"total\": {"
+         << counts(t, LinkCounters{}, taken, missed, res.commands_published, rows, log_dropped)
+         << ", \"outstanding\": " << t.outstanding << ", \"rtt\": " << Json(a) << "}}\n";
+      std::fputs(os.str().c_str(), summary_jsonl);
+      std::fflush(summary_jsonl);
+    }
+    ++res.summaries;
+    last_summary = now;
+    summary_prev = t;
+    summary_prev_taken = taken;
+    summary_prev_missed = missed;
+    summary_prev_commands = res.commands_published;
+    summary_prev_rows = rows;
+    summary_prev_log_dropped = res.log_dropped;
+    rtt_summary.Reset();
+  };
+
   std::array<std::uint8_t, 2048> rx{};
   const auto stats_period_ns = static_cast<std::int64_t>(o.stats_period_s * 1e9);
   std::int64_t next_stats = rt::MonotonicNs() + stats_period_ns;
   while (!should_stop()) {
     transport->WaitReadable(1'000'000);
     drain_sent();
-    link::UdpTransport::Datagram dg{};
+    FcLink::Message dg{};
     while (transport->Receive(rx.data(), rx.size(), &dg)) {
       drain_sent();
       if (dg.truncated || dg.len > link::kUplinkSize) {
@@ -350,7 +471,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       if (r.cls == ReplyClass::kUnknown && ShouldLog(monitor->counters().unknown)) {
         std::fprintf(stderr, "[hil] rejected reply: stale or unknown sequence number %u\n", u.echo_seq);
       }
-      if (r.first) rtt_window.Record(r.rtt_ns);
+      if (r.first) {
+        rtt_window.Record(r.rtt_ns);
+        rtt_summary.Record(r.rtt_ns);
+      }
       // Forward the command of a frame's first reply, unless a newer frame
       // has already been answered (the simulator would ignore it anyway).
       if (r.first && !r.out_of_order) {
@@ -384,6 +508,11 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       next_stats = now + stats_period_ns;  // after a stall, no burst of catch-up publishes
       if (have_run) publish_stats();
     }
+    if (summary_period_ns > 0 && now >= next_summary) {
+      next_summary += summary_period_ns;  // on the grid from the start: windows of equal length
+      if (next_summary <= now) next_summary = now + summary_period_ns;
+      write_summary(false);
+    }
   }
   done.store(true, std::memory_order_release);
   frames->Wake();
@@ -391,7 +520,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   drain_sent();
   if (have_run) publish_stats();
   logger.join();
-  if (log) std::fclose(log);
+  res.log_rotations = log.rotations();
+  log.Close();
+  write_summary(true);
+  if (summary_jsonl) std::fclose(summary_jsonl);
 
   Add(previous_runs, monitor->counters());
   res.link = previous_runs;
@@ -403,9 +535,17 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   res.fc_time = fc_all.Summary();
   res.network = network_all.Summary();
   res.dds_hop_out = dds_hop_out.Summary();
-  res.rejected_source = transport->counters().rejected_source;
-  res.send_failed = transport->counters().send_failed + sent_dropped;
-  res.log_rows = log_rows;
+  transport->Finish();  // the candump log, if any, is complete from here
+  const FcLinkCounters link_counters = transport->counters();
+  res.rejected_source = link_counters.rejected_source;
+  res.send_failed = link_counters.send_failed + sent_dropped;
+  res.transport = o.transport;
+  res.link_description = transport->Describe();
+  res.rejected_fragments = link_counters.rejected_fragments;
+  res.can = link_counters.can;
+  res.log_rows = log_rows.load();
+  res.frames_taken = frames_taken.load();
+  res.frames_missed = frames_missed.load();
   res.sensors_clamped = sensors_clamped;
   res.wall_seconds = double(rt::MonotonicNs() - t_start) * 1e-9;
   res.cpu_seconds = CpuSeconds() - cpu_start;
@@ -431,6 +571,43 @@ std::string Json(const rt::LatencySummary& s) {
   return os.str();
 }
 
+std::string Reassembly(const link::Reassembler::Counters& c) {
+  std::ostringstream os;
+  os << "complete " << c.complete << ", dropped incomplete " << c.dropped_incomplete << ", duplicate fragments "
+     << c.duplicate_fragments << ", out of order fragments " << c.out_of_order_fragments << ", bad header "
+     << c.bad_header << ", wrong length " << c.wrong_length;
+  return os.str();
+}
+
+std::string ReassemblyJson(const link::Reassembler::Counters& c) {
+  std::ostringstream os;
+  os << "{\"complete\": " << c.complete << ", \"dropped_incomplete\": " << c.dropped_incomplete
+     << ", \"duplicate_fragments\": " << c.duplicate_fragments << ", \"out_of_order_fragments\": "
+     << c.out_of_order_fragments << ", \"bad_header\": " << c.bad_header << ", \"wrong_length\": " << c.wrong_length
+     << "}";
+  return os.str();
+}
+
+std::string FormatCanLinkStats(const CanLinkStats& c) {
+  std::ostringstream os;
+  os << "  CAN frames sent " << c.frames_sent << " (refused " << c.frames_send_failed;
+  if (c.last_send_errno != 0) os << ", last: " << std::strerror(c.last_send_errno);
+  os << "), received " << c.frames_received << " (receive errors " << c.receive_errors
+     << ", downlink id from another sender " << c.foreign_id << ")\n";
+  os << "  CAN reassembly of the replies: " << Reassembly(c.uplink) << "\n";
+  return os.str();
+}
+
+std::string CanLinkStatsJson(const CanLinkStats& c) {
+  std::ostringstream os;
+  os << "{\"frames_sent\": " << c.frames_sent << ", \"frames_send_failed\": " << c.frames_send_failed
+     << ", \"frames_received\": " << c.frames_received << ", \"receive_errors\": " << c.receive_errors
+     << ", \"foreign_id\": " << c.foreign_id << ", \"uplink_reassembly\": " << ReassemblyJson(c.uplink)
+     << ", \"candump_log_lines\": " << c.log_lines << ", \"candump_log_dropped\": " << c.log_dropped
+     << ", \"candump_log_failed\": " << c.log_failed << "}";
+  return os.str();
+}
+
 const char* kDecodeNames[] = {"ok", "too_short", "too_long", "bad_magic", "bad_version", "bad_type",
                               "bad_checksum", "reserved_not_zero", "non_finite", "out_of_range"};
 
@@ -439,7 +616,10 @@ const char* kDecodeNames[] = {"ok", "too_short", "too_long", "bad_magic", "bad_v
 std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   std::ostringstream os;
   const LinkCounters& c = r.link;
-  os << "hil_server report: FC " << o.udp.peer_address << ":" << o.udp.peer_port << ", policy for a lost reply: "
+  const std::string fc = r.link_description.empty()
+                             ? "UDP " + o.udp.peer_address + ":" + std::to_string(o.udp.peer_port)
+                             : r.link_description;
+  os << "hil_server report: FC over " << fc << ", policy for a lost reply: "
      << ToString(o.policy) << ", late after " << double(o.monitor.late_after_ns) * 1e-6 << " ms, lost after "
      << double(o.monitor.lost_after_ns) * 1e-6 << " ms, " << r.runs << " simulator run(s)\n";
   os << "  frames sent " << c.frames_sent << ": replies on time " << c.on_time << ", late " << c.late << ", lost "
@@ -453,6 +633,10 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   }
   os << "; failsafe commands " << r.failsafe_commands << ", send failures " << r.send_failed
      << ", frames with sensors clamped to the wire ranges " << r.sensors_clamped << "\n";
+  if (r.transport == FcTransport::kCan) os << FormatCanLinkStats(r.can);
+  if (!o.candump_log_path.empty())
+    os << "  candump log: " << o.candump_log_path << " (" << r.can.log_lines << " frames, " << r.can.log_dropped
+       << " dropped for a full queue, " << r.can.log_failed << " write failures)\n";
   os << "  [us]\n";
   os << Line("DDS hop out (rt_sim send -> server take)", r.dds_hop_out);
   os << Line("FC link round trip (send -> reply receive)", r.rtt);
@@ -465,14 +649,16 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   os << b;
   if (!o.latency_log_path.empty())
     os << "  latency log: " << o.latency_log_path << " (" << r.log_rows << " rows, " << r.log_dropped
-       << " dropped for a full queue)\n";
+       << " dropped for a full queue, " << r.log_rotations << " rotations)\n";
+  os << "  frames taken from DDS " << r.frames_taken << ", missed (gaps in the sequence) " << r.frames_missed << "\n";
   return os.str();
 }
 
 std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
   const LinkCounters& c = r.link;
   std::ostringstream os;
-  os << "{\n  \"policy\": \"" << ToString(o.policy) << "\",\n  \"runs\": " << r.runs
+  os << "{\n  \"transport\": \"" << ToString(r.transport) << "\",\n  \"policy\": \"" << ToString(o.policy)
+     << "\",\n  \"runs\": " << r.runs
      << ",\n  \"frames_sent\": " << c.frames_sent << ",\n  \"on_time\": " << c.on_time << ",\n  \"late\": " << c.late
      << ",\n  \"lost\": " << c.lost << ",\n  \"outstanding\": " << c.outstanding << ",\n  \"duplicate\": " << c.duplicate
      << ",\n  \"out_of_order\": " << c.out_of_order << ",\n  \"after_loss\": " << c.after_loss
@@ -486,7 +672,12 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"dds_hop_out\": " << Json(r.dds_hop_out) << ",\n  \"rtt\": " << Json(r.rtt)
      << ",\n  \"fc_time\": " << Json(r.fc_time) << ",\n  \"network\": " << Json(r.network)
      << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
-     << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";
+     << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped
+     << ",\n  \"log_rotations\": " << r.log_rotations << ",\n  \"frames_taken\": " << r.frames_taken
+     << ",\n  \"frames_missed\": " << r.frames_missed << ",\n  \"summaries\": " << r.summaries
+     << ",\n  \"summary_every_s\": " << o.summary_every_s;
+  if (r.transport == FcTransport::kCan) os << ",\n  \"can\": " << CanLinkStatsJson(r.can);
+  os << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";
   return os.str();
 }
 

@@ -22,6 +22,12 @@ TEST(RigConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(r.rate_hz, 200.0);
   EXPECT_EQ(r.priority, 80);
   EXPECT_TRUE(r.initial_peers.empty());
+  EXPECT_EQ(r.fc_transport, "udp");
+  EXPECT_EQ(r.fc_address, "127.0.0.1:47801");
+  EXPECT_EQ(r.fc_bind, "127.0.0.1:47800");
+  EXPECT_EQ(r.can_interface, "can0");
+  EXPECT_FALSE(r.can_fd);
+  EXPECT_EQ(r.can_base_id, 0x120);
 }
 
 struct BadRig {
@@ -64,7 +70,13 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRig{"rate", "rate_hz: 200", "rate_hz: fast", "loop.rate_hz"},
                       BadRig{"unknown", "lock_memory: true", "lock_memroy: true", "loop.lock_memroy"},
                       BadRig{"cpu", "cpu: 1 ", "cpu: -3 ", "loop.cpu"},
-                      BadRig{"peers", "initial_peers: []", "initial_peers: 10.0.0.2", "dds.initial_peers"}),
+                      BadRig{"peers", "initial_peers: []", "initial_peers: 10.0.0.2", "dds.initial_peers"},
+                      BadRig{"transport", "transport: udp", "transport: serial", "fc_link.transport"},
+                      BadRig{"fc_port", "fc_address: 127.0.0.1:47801", "fc_address: 127.0.0.1:0", "fc_link.fc_address"},
+                      BadRig{"bind", "bind: 127.0.0.1:47800", "bind: 127.0.0.1", "fc_link.bind"},
+                      BadRig{"base_odd", "can_base_id: 0x120", "can_base_id: 0x121", "fc_link.can_base_id"},
+                      BadRig{"base_wide", "can_base_id: 0x120", "can_base_id: 0x800", "fc_link.can_base_id"},
+                      BadRig{"fd", "can_fd: false", "can_fd: no", "fc_link.can_fd"}),
     [](const ::testing::TestParamInfo<BadRig>& p) { return std::string(p.param.name); });
 
 }  // namespace

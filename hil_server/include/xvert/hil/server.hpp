@@ -1,5 +1,6 @@
 // The HIL server: the bridge between the simulator's DDS topics and the
-// flight controller's UDP link, timing every exchange.
+// flight controller's link (UDP, or CAN / CAN FD: fc_link.hpp), timing every
+// exchange.
 //
 //   downlink thread  SensorFrame (DDS) -> Downlink datagram -> FC
 //   uplink thread    FC -> Uplink datagram -> ActuatorCommand + FcTelemetry
@@ -19,6 +20,7 @@
 #include <string>
 
 #include "xvert/dds/participant.hpp"
+#include "xvert/hil/fc_link.hpp"
 #include "xvert/hil/link_monitor.hpp"
 #include "xvert/link/protocol.hpp"
 #include "xvert/link/udp_transport.hpp"
@@ -37,12 +39,26 @@ bool ParsePolicy(const std::string& s, MissingPolicy* p);
 
 struct ServerOptions {
   dds::DdsConfig dds;
-  link::UdpConfig udp;             // local bind and the FC's address
+  FcTransport transport = FcTransport::kUdp;
+  link::UdpConfig udp;             // transport udp: local bind and the FC's address
+  link::CanConfig can;             // transport can: interface, base id, classic or FD
+  std::string candump_log_path;    // transport can: every frame, candump -l format; empty: none
   LinkMonitorConfig monitor;
   MissingPolicy policy = MissingPolicy::kHold;
   bool reliable_streams = false;   // frames and commands RELIABLE, for lockstep runs (dds::Qos::kLockstep)
   float hover_tau = 0.8316f;       // tau_t0 of the trim, for kHover
   std::string latency_log_path;    // CSV, one row per exchange; empty: none
+  // Soak runs: the latency log rotates (latency_log.csv.1 ... .keep, each
+  // starting with the same '#' line and header) at this size or age
+  // (0: never), keeping the newest `latency_log_keep` rotated files.
+  std::uint64_t latency_log_max_bytes = 0;
+  double latency_log_max_age_s = 0.0;
+  int latency_log_keep = 4;
+  // Soak summaries every this many seconds (0: none): a text line on stderr
+  // and a JSON line in summary_jsonl_path (may be empty), each with the
+  // window's and the whole run's counts and RTT percentiles and the RSS.
+  double summary_every_s = 0.0;
+  std::string summary_jsonl_path;
   // Named in the latency log's first line, so that a tool reading the log
   // (hil_tune) can refuse one from another rig or loop rate.
   std::string rig_name;
@@ -70,7 +86,15 @@ struct ServerResult {
   std::uint64_t runs = 0;             // simulator runs seen (run_id changes)
   std::uint64_t log_rows = 0;
   std::uint64_t log_dropped = 0;      // latency-log rows lost to a full queue (a stalled disk)
+  std::uint64_t log_rotations = 0;
+  std::uint64_t frames_taken = 0;     // SensorFrames taken from DDS
+  std::uint64_t frames_missed = 0;    // SensorFrames never taken: gaps in a run's seq (best-effort DDS hop)
+  std::uint64_t summaries = 0;        // soak summary windows written
   std::uint64_t sensors_clamped = 0;  // frames with a sensor beyond the wire format's range
+  FcTransport transport = FcTransport::kUdp;
+  std::string link_description;       // FcLink::Describe()
+  std::uint64_t rejected_fragments = 0;  // CAN: frames the reassembly rejected (see can)
+  CanLinkStats can;                   // CAN only: frames, reassembly by cause, candump log
   double cpu_seconds = 0.0;           // process CPU time over the run
   double wall_seconds = 0.0;
 };
