@@ -15,7 +15,7 @@ endforeach()
 # The HIL server proper: the link monitor (pure), the server threads, and the
 # xvert_hil_server process. Needs the FC link (drivers/).
 if(TARGET xvert_udp AND TARGET xvert_link)
-  add_library(xvert_hil STATIC src/link_monitor.cpp src/server.cpp)
+  add_library(xvert_hil STATIC src/link_monitor.cpp src/server.cpp src/report_text.cpp)
   target_include_directories(xvert_hil PUBLIC include)
   target_link_libraries(xvert_hil PUBLIC xvert_dds xvert_rt xvert_udp xvert_link)
   target_compile_options(xvert_hil PRIVATE ${XVERT_WARNINGS})

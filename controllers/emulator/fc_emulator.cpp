@@ -54,6 +54,7 @@
 #include "xvert/rt/latency_histogram.hpp"
 #include "xvert/rt/process_memory.hpp"
 #include "xvert/rt/realtime.hpp"
+#include "xvert/rt/run_metadata.hpp"
 #include "xvert/sim/experiment.hpp"
 
 namespace {
@@ -386,16 +387,6 @@ struct SummaryWriter {
   }
 };
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
-
 // --transport can: the loop over a SocketCAN interface. The downlink's
 // frames are reassembled (frames of the uplink id, i.e. another FC on the
 // bus, are counted as rejected source), each complete downlink is handled
@@ -508,7 +499,7 @@ int RunOverCan(EmulatedFc& fc, const CanRun& a) {
                   "\"reply_send_failed\": %llu, \"downlink_reassembly\": {\"complete\": %llu, \"dropped_incomplete\": "
                   "%llu, \"duplicate_fragments\": %llu, \"out_of_order_fragments\": %llu, \"bad_header\": %llu, "
                   "\"wrong_length\": %llu}},\n",
-                  JsonString(a.can.interface).c_str(), a.can.fd ? "true" : "false", a.can.base_id, u(rc.foreign_id),
+                  xvert::rt::JsonQuote(a.can.interface).c_str(), a.can.fd ? "true" : "false", a.can.base_id, u(rc.foreign_id),
                   u(reply_send_failed), u(d.complete), u(d.dropped_incomplete), u(d.duplicate_fragments),
                   u(d.out_of_order_fragments), u(d.bad_header), u(d.wrong_length));
     const std::string config = a.config_json + "  \"transport\": \"can\",\n" + can_json + "  \"sched_fifo\": " +
@@ -623,9 +614,9 @@ int main(int argc, char** argv) {
     can_run.duration_s = duration_s;
     can_run.quiet = quiet;
     can_run.stats_json = stats_json;
-    can_run.config_json = "  \"controller\": " + JsonString(ctrl::ToString(kind)) + ",\n" +
-                          "  \"gains\": " + JsonString(cfg.gains_path) + ",\n" +
-                          "  \"config_hash\": " + JsonString(config_hash) + ",\n" +
+    can_run.config_json = "  \"controller\": " + xvert::rt::JsonQuote(ctrl::ToString(kind)) + ",\n" +
+                          "  \"gains\": " + xvert::rt::JsonQuote(cfg.gains_path) + ",\n" +
+                          "  \"config_hash\": " + xvert::rt::JsonQuote(config_hash) + ",\n" +
                           "  \"kernel_timestamps\": " + (user_rx_timestamps ? "false" : "true") + ",\n" +
                           "  \"proc_delay_us\": " + std::to_string(proc_delay_us) + ",\n" +
                           "  \"proc_jitter_us\": " + std::to_string(proc_jitter_us) + ",\n" +
@@ -745,12 +736,12 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
 
   if (!stats_json.empty()) {
-    std::string config = "  \"controller\": " + JsonString(ctrl::ToString(kind)) + ",\n" +
-                         "  \"gains\": " + JsonString(cfg.gains_path) + ",\n" +
-                         "  \"vehicle\": " + JsonString(cfg.vehicle_path) + ",\n" +
-                         "  \"config_hash\": " + JsonString(config_hash) + ",\n" +
-                         "  \"bind\": " + JsonString(bind + ":" + std::to_string(udp->local_port())) + ",\n" +
-                         "  \"server\": " + JsonString(server) + ",\n" +
+    std::string config = "  \"controller\": " + xvert::rt::JsonQuote(ctrl::ToString(kind)) + ",\n" +
+                         "  \"gains\": " + xvert::rt::JsonQuote(cfg.gains_path) + ",\n" +
+                         "  \"vehicle\": " + xvert::rt::JsonQuote(cfg.vehicle_path) + ",\n" +
+                         "  \"config_hash\": " + xvert::rt::JsonQuote(config_hash) + ",\n" +
+                         "  \"bind\": " + xvert::rt::JsonQuote(bind + ":" + std::to_string(udp->local_port())) + ",\n" +
+                         "  \"server\": " + xvert::rt::JsonQuote(server) + ",\n" +
                          "  \"kernel_timestamps\": " + (user_rx_timestamps ? "false" : "true") + ",\n" +
                          "  \"proc_delay_us\": " + std::to_string(proc_delay_us) + ",\n" +
                          "  \"proc_jitter_us\": " + std::to_string(proc_jitter_us) + ",\n" +
@@ -760,7 +751,7 @@ int main(int argc, char** argv) {
                          "  \"priority\": " + std::to_string(grant.priority) + ",\n" +
                          "  \"cpu\": " + std::to_string(grant.pinned ? grant.cpu : -1) + ",\n" +
                          "  \"memory_locked\": " + (grant.memory_locked ? "true" : "false") + ",\n" +
-                         "  \"realtime_note\": " + JsonString(rt_note) + ",\n";
+                         "  \"realtime_note\": " + xvert::rt::JsonQuote(rt_note) + ",\n";
     if (!WriteStatsJson(stats_json, config, fc, c, elapsed_s, g_stop != 0)) {
       std::fprintf(stderr, "xvert_fc_emulator: --stats-json '%s': cannot write\n", stats_json.c_str());
       return 1;

@@ -145,8 +145,10 @@ std::string DelaySummary(const sim::DelayModel& m, double dt_s) {
   return os.str();
 }
 
-// Write `text` to `path` atomically: a temporary beside it, then rename.
-void WriteAtomically(const std::string& path, const std::string& text) {
+// Write `text` to `path` atomically: a temporary beside it, checked by
+// `check` (which throws on a bad file), then renamed.
+void WriteAtomically(const std::string& path, const std::string& text,
+                     void (*check)(const std::string& written) = nullptr) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::trunc);
@@ -155,6 +157,14 @@ void WriteAtomically(const std::string& path, const std::string& text) {
     if (!out) {
       std::filesystem::remove(tmp);
       throw std::runtime_error(path + ": cannot write");
+    }
+  }
+  if (check) {
+    try {
+      check(tmp);
+    } catch (...) {
+      std::filesystem::remove(tmp);
+      throw;
     }
   }
   std::error_code ec;
@@ -358,8 +368,8 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
   }
   js << "}\n}\n";
 
-  WriteAtomically(out_path, yaml);
-  (void)sim::LoadGains(out_path);  // what was written reads back
+  // What is written must read back as a preset, before it takes the name.
+  WriteAtomically(out_path, yaml, [](const std::string& f) { (void)sim::LoadGains(f); });
   if (!header_path.empty()) WriteHeader(out_path, c.cfg.vehicle_path, kind, header_path);
   if (!report_path.empty()) WriteAtomically(report_path, rep.str());
   if (!json_path.empty()) WriteAtomically(json_path, js.str());

@@ -7,22 +7,11 @@
 #include <sstream>
 
 #include "xvert/link/candump_replay.hpp"
+#include "xvert/hil/report_text.hpp"
+#include "xvert/rt/run_metadata.hpp"
 
 namespace xvert::hil {
 namespace {
-
-void Add(LinkCounters& to, const LinkCounters& c) {
-  to.frames_sent += c.frames_sent;
-  to.on_time += c.on_time;
-  to.late += c.late;
-  to.lost += c.lost;
-  to.duplicate += c.duplicate;
-  to.out_of_order += c.out_of_order;
-  to.after_loss += c.after_loss;
-  to.unknown += c.unknown;
-  to.reboots += c.reboots;
-  to.outstanding += c.outstanding;
-}
 
 std::string Key(link::DecodeError e) {
   std::string s = link::ToString(e);
@@ -30,49 +19,6 @@ std::string Key(link::DecodeError e) {
     if (c == ' ' || c == '-') c = '_';
   }
   return s;
-}
-
-std::string Reassembly(const link::Reassembler::Counters& c) {
-  std::ostringstream os;
-  os << "complete " << c.complete << ", dropped incomplete " << c.dropped_incomplete << ", duplicate fragments "
-     << c.duplicate_fragments << ", out of order fragments " << c.out_of_order_fragments << ", bad header "
-     << c.bad_header << ", wrong length " << c.wrong_length;
-  return os.str();
-}
-
-std::string ReassemblyJson(const link::Reassembler::Counters& c) {
-  std::ostringstream os;
-  os << "{\"complete\": " << c.complete << ", \"dropped_incomplete\": " << c.dropped_incomplete
-     << ", \"duplicate_fragments\": " << c.duplicate_fragments << ", \"out_of_order_fragments\": "
-     << c.out_of_order_fragments << ", \"bad_header\": " << c.bad_header << ", \"wrong_length\": " << c.wrong_length
-     << "}";
-  return os.str();
-}
-
-std::string Line(const char* name, const rt::LatencySummary& s) {
-  char b[256];
-  std::snprintf(b, sizeof b, "  %-44s n %7" PRIu64 "  min %8.1f  p50 %8.1f  p90 %8.1f  p99 %8.1f  p99.9 %8.1f  max %9.1f\n",
-                name, s.count, double(s.min_ns) * 1e-3, double(s.p50_ns) * 1e-3, double(s.p90_ns) * 1e-3,
-                double(s.p99_ns) * 1e-3, double(s.p999_ns) * 1e-3, double(s.max_ns) * 1e-3);
-  return b;
-}
-
-std::string Json(const rt::LatencySummary& s) {
-  std::ostringstream os;
-  os << "{\"count\": " << s.count << ", \"min_ns\": " << s.min_ns << ", \"p50_ns\": " << s.p50_ns
-     << ", \"p90_ns\": " << s.p90_ns << ", \"p99_ns\": " << s.p99_ns << ", \"p999_ns\": " << s.p999_ns
-     << ", \"max_ns\": " << s.max_ns << "}";
-  return os.str();
-}
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace
@@ -96,7 +42,7 @@ CanReplayResult ReplayCandump(std::istream& in, const std::string& name, const C
       res.exchanges.push_back({run_id, seq, sent_at[seq % LinkMonitor::kWindow], 0, 0, 0, monitor->boot_id(), true,
                                ReplyClass::kOnTime, false});
     });
-    Add(previous_runs, monitor->counters());
+    previous_runs += monitor->counters();
     rtt_all.Merge(monitor->rtt());
     fc_all.Merge(monitor->fc_time());
     network_all.Merge(monitor->network());
@@ -157,7 +103,7 @@ CanReplayResult ReplayCandump(std::istream& in, const std::string& name, const C
   }
   // As the server at its end: frames still within lost_after_ns of the last
   // stamp stay outstanding.
-  Add(previous_runs, monitor->counters());
+  previous_runs += monitor->counters();
   rtt_all.Merge(monitor->rtt());
   fc_all.Merge(monitor->fc_time());
   network_all.Merge(monitor->network());
@@ -188,8 +134,8 @@ std::string FormatCanReplayReport(const std::string& name, const CanReplayOption
      << r.other_iface << " of other interfaces, " << r.time_steps_back << " stamps going back; frames of other ids "
      << r.can.foreign_id << "\n";
   for (const std::string& e : r.errors) os << "    " << e << "\n";
-  os << "  downlink reassembly: " << Reassembly(r.can.downlink) << "\n";
-  os << "  uplink reassembly:   " << Reassembly(r.can.uplink) << "\n";
+  os << "  downlink reassembly: " << ReassemblyText(r.can.downlink) << "\n";
+  os << "  uplink reassembly:   " << ReassemblyText(r.can.uplink) << "\n";
   os << "  decoded: downlinks " << r.downlinks << ", replies " << r.uplinks << "; rejected:";
   bool any = false;
   for (std::size_t i = 1; i < link::kDecodeErrorCount; ++i) {
@@ -204,9 +150,9 @@ std::string FormatCanReplayReport(const std::string& name, const CanReplayOption
      << c.out_of_order << ", after loss " << c.after_loss << ", unknown seq " << c.unknown << ", FC reboots "
      << c.reboots << "\n";
   os << "  [us]\n";
-  os << Line("FC link round trip (downlink frame 0 -> last reply frame)", r.rtt);
-  os << Line("FC processing (its receive -> send)", r.fc_time);
-  os << Line("network (round trip - FC processing)", r.network);
+  os << LatencyLine("FC link round trip (downlink frame 0 -> last reply frame)", r.rtt);
+  os << LatencyLine("FC processing (its receive -> send)", r.fc_time);
+  os << LatencyLine("network (round trip - FC processing)", r.network);
   char b[96];
   std::snprintf(b, sizeof b, "  RFC 3550 jitter of the round trip %.1f us\n", r.jitter_ns * 1e-3);
   os << b;
@@ -216,7 +162,7 @@ std::string FormatCanReplayReport(const std::string& name, const CanReplayOption
 std::string CanReplayJson(const CanReplayOptions& o, const CanReplayResult& r) {
   const LinkCounters& c = r.link;
   std::ostringstream os;
-  os << "{\n  \"transport\": \"can\",\n  \"base_id\": " << o.base_id << ",\n  \"iface\": " << JsonString(o.iface)
+  os << "{\n  \"transport\": \"can\",\n  \"base_id\": " << o.base_id << ",\n  \"iface\": " << rt::JsonQuote(o.iface)
      << ",\n  \"lines\": " << r.lines << ",\n  \"frames\": " << r.frames << ",\n  \"bad_lines\": " << r.bad_lines
      << ",\n  \"other_iface\": " << r.other_iface << ",\n  \"time_steps_back\": " << r.time_steps_back
      << ",\n  \"foreign_id\": " << r.can.foreign_id << ",\n  \"downlink_reassembly\": " << ReassemblyJson(r.can.downlink)
@@ -231,8 +177,8 @@ std::string CanReplayJson(const CanReplayOptions& o, const CanReplayResult& r) {
      << ",\n  \"outstanding\": " << c.outstanding << ",\n  \"duplicate\": " << c.duplicate
      << ",\n  \"out_of_order\": " << c.out_of_order << ",\n  \"after_loss\": " << c.after_loss
      << ",\n  \"unknown\": " << c.unknown << ",\n  \"reboots\": " << c.reboots << ",\n  \"jitter_ns\": " << r.jitter_ns
-     << ",\n  \"rtt\": " << Json(r.rtt) << ",\n  \"fc_time\": " << Json(r.fc_time) << ",\n  \"network\": "
-     << Json(r.network) << ",\n  \"span_s\": " << r.span_s << "\n}\n";
+     << ",\n  \"rtt\": " << LatencyJson(r.rtt) << ",\n  \"fc_time\": " << LatencyJson(r.fc_time) << ",\n  \"network\": "
+     << LatencyJson(r.network) << ",\n  \"span_s\": " << r.span_s << "\n}\n";
   return os.str();
 }
 

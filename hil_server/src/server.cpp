@@ -20,6 +20,7 @@
 #include "xvert/rt/stop_signal.hpp"
 #include "xvert/rt/run_metadata.hpp"
 #include "xvert/rt/spsc_queue.hpp"
+#include "xvert/hil/report_text.hpp"
 #include "xvert_msgs.h"
 
 namespace xvert::hil {
@@ -87,21 +88,6 @@ msg::LatencySummary ToMsg(const rt::LatencySummary& s) {
   m.max_ns(s.max_ns);
   return m;
 }
-
-void Add(LinkCounters& to, const LinkCounters& c) {
-  to.frames_sent += c.frames_sent;
-  to.on_time += c.on_time;
-  to.late += c.late;
-  to.lost += c.lost;
-  to.duplicate += c.duplicate;
-  to.out_of_order += c.out_of_order;
-  to.after_loss += c.after_loss;
-  to.unknown += c.unknown;
-  to.reboots += c.reboots;
-  to.outstanding += c.outstanding;
-}
-
-std::string Json(const rt::LatencySummary& s);  // below, with the reports
 
 // Log lines for bad input: the first few of each reason, then one in 1000,
 // so that a flood cannot flood the log.
@@ -311,7 +297,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
           // The previous run's frames can no longer be answered: settle them
           // (lost, no failsafe: that run is over), and keep its statistics.
           monitor->Expire(INT64_MAX, [](std::uint32_t) {});
-          Add(previous_runs, monitor->counters());
+          previous_runs += monitor->counters();
           rtt_all.Merge(monitor->rtt());
           fc_all.Merge(monitor->fc_time());
           network_all.Merge(monitor->network());
@@ -376,7 +362,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     if (summary_period_ns <= 0) return;
     const std::int64_t now = rt::MonotonicNs();
     LinkCounters t = previous_runs;
-    Add(t, monitor->counters());
+    t += monitor->counters();
     const std::uint64_t taken = frames_taken.load(std::memory_order_relaxed);
     const std::uint64_t missed = frames_missed.load(std::memory_order_relaxed);
     const std::uint64_t rows = log_rows.load(std::memory_order_relaxed);
@@ -421,9 +407,9 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
          << counts(t, p, taken - summary_prev_taken, missed - summary_prev_missed,
                    res.commands_published - summary_prev_commands, rows - summary_prev_rows,
                    log_dropped - summary_prev_log_dropped)
-         << ", \"rtt\": " << Json(w) << "}, \"total\": {"
+         << ", \"rtt\": " << LatencyJson(w) << "}, \"total\": {"
          << counts(t, LinkCounters{}, taken, missed, res.commands_published, rows, log_dropped)
-         << ", \"outstanding\": " << t.outstanding << ", \"rtt\": " << Json(a) << "}}\n";
+         << ", \"outstanding\": " << t.outstanding << ", \"rtt\": " << LatencyJson(a) << "}}\n";
       std::fputs(os.str().c_str(), summary_jsonl);
       std::fflush(summary_jsonl);
     }
@@ -525,7 +511,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   write_summary(true);
   if (summary_jsonl) std::fclose(summary_jsonl);
 
-  Add(previous_runs, monitor->counters());
+  previous_runs += monitor->counters();
   res.link = previous_runs;
   res.jitter_ns = monitor->jitter_ns();
   rtt_all.Merge(monitor->rtt());
@@ -555,46 +541,13 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
 
 namespace {
 
-std::string Line(const char* name, const rt::LatencySummary& s) {
-  char b[256];
-  std::snprintf(b, sizeof b, "  %-44s n %7" PRIu64 "  min %8.1f  p50 %8.1f  p90 %8.1f  p99 %8.1f  p99.9 %8.1f  max %9.1f\n",
-                name, s.count, double(s.min_ns) * 1e-3, double(s.p50_ns) * 1e-3, double(s.p90_ns) * 1e-3,
-                double(s.p99_ns) * 1e-3, double(s.p999_ns) * 1e-3, double(s.max_ns) * 1e-3);
-  return b;
-}
-
-std::string Json(const rt::LatencySummary& s) {
-  std::ostringstream os;
-  os << "{\"count\": " << s.count << ", \"min_ns\": " << s.min_ns << ", \"p50_ns\": " << s.p50_ns
-     << ", \"p90_ns\": " << s.p90_ns << ", \"p99_ns\": " << s.p99_ns << ", \"p999_ns\": " << s.p999_ns
-     << ", \"max_ns\": " << s.max_ns << "}";
-  return os.str();
-}
-
-std::string Reassembly(const link::Reassembler::Counters& c) {
-  std::ostringstream os;
-  os << "complete " << c.complete << ", dropped incomplete " << c.dropped_incomplete << ", duplicate fragments "
-     << c.duplicate_fragments << ", out of order fragments " << c.out_of_order_fragments << ", bad header "
-     << c.bad_header << ", wrong length " << c.wrong_length;
-  return os.str();
-}
-
-std::string ReassemblyJson(const link::Reassembler::Counters& c) {
-  std::ostringstream os;
-  os << "{\"complete\": " << c.complete << ", \"dropped_incomplete\": " << c.dropped_incomplete
-     << ", \"duplicate_fragments\": " << c.duplicate_fragments << ", \"out_of_order_fragments\": "
-     << c.out_of_order_fragments << ", \"bad_header\": " << c.bad_header << ", \"wrong_length\": " << c.wrong_length
-     << "}";
-  return os.str();
-}
-
 std::string FormatCanLinkStats(const CanLinkStats& c) {
   std::ostringstream os;
   os << "  CAN frames sent " << c.frames_sent << " (refused " << c.frames_send_failed;
   if (c.last_send_errno != 0) os << ", last: " << std::strerror(c.last_send_errno);
   os << "), received " << c.frames_received << " (receive errors " << c.receive_errors
      << ", downlink id from another sender " << c.foreign_id << ")\n";
-  os << "  CAN reassembly of the replies: " << Reassembly(c.uplink) << "\n";
+  os << "  CAN reassembly of the replies: " << ReassemblyText(c.uplink) << "\n";
   return os.str();
 }
 
@@ -638,10 +591,10 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
     os << "  candump log: " << o.candump_log_path << " (" << r.can.log_lines << " frames, " << r.can.log_dropped
        << " dropped for a full queue, " << r.can.log_failed << " write failures)\n";
   os << "  [us]\n";
-  os << Line("DDS hop out (rt_sim send -> server take)", r.dds_hop_out);
-  os << Line("FC link round trip (send -> reply receive)", r.rtt);
-  os << Line("FC processing (its receive -> send)", r.fc_time);
-  os << Line("network (round trip - FC processing)", r.network);
+  os << LatencyLine("DDS hop out (rt_sim send -> server take)", r.dds_hop_out);
+  os << LatencyLine("FC link round trip (send -> reply receive)", r.rtt);
+  os << LatencyLine("FC processing (its receive -> send)", r.fc_time);
+  os << LatencyLine("network (round trip - FC processing)", r.network);
   char b[160];
   std::snprintf(b, sizeof b, "  RFC 3550 jitter of the round trip %.1f us; CPU %.2f s over %.1f s (%.2f %% of one core)\n",
                 r.jitter_ns * 1e-3, r.cpu_seconds, r.wall_seconds,
@@ -669,8 +622,8 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
     os << (i > 1 ? ", " : "") << "\"" << kDecodeNames[i] << "\": " << r.decode_errors[i];
   os << "},\n  \"failsafe_commands\": " << r.failsafe_commands << ",\n  \"commands_published\": "
      << r.commands_published << ",\n  \"send_failed\": " << r.send_failed << ",\n  \"jitter_ns\": " << r.jitter_ns
-     << ",\n  \"dds_hop_out\": " << Json(r.dds_hop_out) << ",\n  \"rtt\": " << Json(r.rtt)
-     << ",\n  \"fc_time\": " << Json(r.fc_time) << ",\n  \"network\": " << Json(r.network)
+     << ",\n  \"dds_hop_out\": " << LatencyJson(r.dds_hop_out) << ",\n  \"rtt\": " << LatencyJson(r.rtt)
+     << ",\n  \"fc_time\": " << LatencyJson(r.fc_time) << ",\n  \"network\": " << LatencyJson(r.network)
      << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
      << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped
      << ",\n  \"log_rotations\": " << r.log_rotations << ",\n  \"frames_taken\": " << r.frames_taken

@@ -53,6 +53,22 @@ struct LinkCounters {
   std::uint64_t unknown = 0;
   std::uint64_t reboots = 0;
   std::uint64_t outstanding = 0;   // sent, neither answered nor lost yet
+
+  // Sums the counters of several runs (a new simulator run restarts the
+  // monitor).
+  LinkCounters& operator+=(const LinkCounters& c) {
+    frames_sent += c.frames_sent;
+    on_time += c.on_time;
+    late += c.late;
+    lost += c.lost;
+    duplicate += c.duplicate;
+    out_of_order += c.out_of_order;
+    after_loss += c.after_loss;
+    unknown += c.unknown;
+    reboots += c.reboots;
+    outstanding += c.outstanding;
+    return *this;
+  }
 };
 
 class LinkMonitor {
