@@ -134,8 +134,8 @@ bool IsTuneParam(ctrl::ControllerKind kind, const std::string& name) {
 double ParamValue(const sim::GainPreset& g, const std::string& name) {
   const Member* m = Find(name);
   if (!m) throw std::invalid_argument("unknown gain '" + name + "'");
-  sim::GainPreset copy = g;
-  return static_cast<double>(*m->at(copy));
+  // The accessor is shared with SetParam; it only reads here.
+  return static_cast<double>(*m->at(const_cast<sim::GainPreset&>(g)));
 }
 
 void SetParam(sim::GainPreset* g, const std::string& name, double value) {

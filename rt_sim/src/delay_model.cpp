@@ -38,6 +38,8 @@ DelayModel DelayModel::Empirical(std::vector<double> delays_s, double loss) {
   DelayModel m;
   m.kind_ = Kind::kEmpirical;
   m.samples_ = std::move(delays_s);
+  m.sorted_ = m.samples_;
+  std::sort(m.sorted_.begin(), m.sorted_.end());
   m.loss_ = loss;
   return m;
 }
@@ -148,11 +150,9 @@ double DelayModel::Quantile(double p) const {
       return 0.5 * (lo + hi);
     }
     case Kind::kEmpirical: {
-      if (samples_.empty()) return 0.0;
-      std::vector<double> sorted = samples_;
-      std::sort(sorted.begin(), sorted.end());
-      const auto i = std::min(sorted.size() - 1, static_cast<std::size_t>(p * double(sorted.size())));
-      return sorted[i];
+      if (sorted_.empty()) return 0.0;
+      const auto i = std::min(sorted_.size() - 1, static_cast<std::size_t>(p * double(sorted_.size())));
+      return sorted_[i];
     }
   }
   return 0.0;

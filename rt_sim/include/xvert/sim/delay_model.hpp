@@ -53,7 +53,8 @@ class DelayModel {
   Kind kind_ = Kind::kNone;
   double a_ = 0.0, b_ = 0.0;  // constant: a; uniform: [a, b]; normal: mean a, sd b
   double loss_ = 0.0;
-  std::vector<double> samples_;
+  std::vector<double> samples_;  // as given: Draw indexes them
+  std::vector<double> sorted_;   // the same, sorted once, for Quantile
 };
 
 }  // namespace xvert::sim
