@@ -16,6 +16,8 @@ loop:
   lock_memory: true            # mlockall(MCL_CURRENT | MCL_FUTURE)
   lockstep_timeout_ms: 100     # lockstep: how long to wait for a frame's command
   command_apply: arrival       # a command takes effect at its arrival (arrival) or at the next frame (next_frame)
+  stale_after_periods: 2       # the command path is stale after this many periods without a new command
+  failsafe: hold               # then: hold (keep the last command, report), hover, motors_off or stop
   dds_cpu: 0                   # CPU of the DDS threads (-1: not pinned)
 
 fc_link:                       # hil_server <-> flight controller (drivers/PROTOCOL.md); its flags override

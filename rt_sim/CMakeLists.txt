@@ -35,7 +35,7 @@ foreach(app xvert_batch xvert_trim)
   target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
 endforeach()
 
-add_library(xvert_rt_node STATIC node/rt_loop.cpp node/node.cpp)
+add_library(xvert_rt_node STATIC node/command_check.cpp node/command_path_watch.cpp node/command_writer_gate.cpp node/rt_loop.cpp node/node.cpp)
 target_include_directories(xvert_rt_node PUBLIC node)
 target_link_libraries(xvert_rt_node PUBLIC xvert_sim_config xvert_rt xvert_dds)
 target_compile_options(xvert_rt_node PRIVATE ${XVERT_WARNINGS})

@@ -21,6 +21,7 @@
 #     --transport udp|can         (udp) can: the FC link over a vcan interface xvcanN made for the run
 #                                 (root and the vcan module; else exit 77 with the reason)
 #     --can-fd                    CAN FD frames (2 per message) instead of classic 8-byte frames
+#     --partition P               the run's DDS partition (default: one of its own, hitl_PID_RANDOM)
 #     --out DIR                   (out/hitl)   --quiet   --build DIR (build: where the binaries are)
 # Prints the simulator's report, the server's latency report, the end-to-end
 # breakdown of a frame's loop and the tracking metrics; JSON and the latency
@@ -30,7 +31,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
 CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0 FC_CPU=-1 FC_FIFO=0 SERVER_FIFO=0
-TRANSPORT=udp CAN_FD=0
+TRANSPORT=udp CAN_FD=0 PART=""
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -53,6 +54,7 @@ while [ $# -gt 0 ]; do
     --transport) TRANSPORT=$2; shift 2 ;;
     --can-fd) CAN_FD=1; shift ;;
     --out) OUT=$2; shift 2 ;;
+    --partition) PART=$2; shift 2 ;;
     --build) BUILD=$2; shift 2 ;;
     --quiet) QUIET=1; shift ;;
     --) shift; EXTRA=("$@"); break ;;
@@ -72,7 +74,7 @@ rm -f "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.json "$OUT"/{rt_sim,hil_
   "$OUT"/hil_server.err "$OUT"/hil_server.pid "$OUT"/latency_log.csv "$OUT"/truth.csv "$OUT"/candump.log
 # The partition is this run's own: the PID alone is not unique where
 # several PID namespaces share one network (containers on one host).
-PART="hitl_$$_$RANDOM$RANDOM"
+[ -n "$PART" ] || PART="hitl_$$_$RANDOM$RANDOM"
 # Ports of this run's own (two runs at once must not meet): 47800 + 3k.
 BASE=$((47800 + 3 * ($$ % 500)))
 SERVER_ADDR=127.0.0.1 FC_ADDR=127.0.0.1 SERVER_PORT=$BASE FC_PORT=$((BASE + 1)) RELAY_PORT=$((BASE + 2))

@@ -138,6 +138,7 @@ endif()
 # ---- node: xvert_rt_node (its real-time step allocates nothing: the
 # allocation counter replaces operator new and malloc).
 xvert_add_gtest(node_rt_loop_test SOURCES node/rt_loop_test.cpp LIBS xvert_rt_node xvert_alloc_counter)
+xvert_add_gtest(node_command_check_test SOURCES node/command_check_test.cpp LIBS xvert_rt_node)
 
 # ---- hil: xvert_hil, xvert_tune, xvert_monitor (hil_server/).
 xvert_add_gtest(hil_link_monitor_test SOURCES hil/link_monitor_test.cpp LIBS xvert_hil)
@@ -161,11 +162,17 @@ target_link_libraries(sim_bench PRIVATE xvert_sim_config benchmark::benchmark)
 target_compile_options(sim_bench PRIVATE ${XVERT_WARNINGS})
 target_compile_definitions(sim_bench PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# A stranger on the rig's domain (tools/command_intruder.cpp): the
+# integration test stranger_commands runs it beside real rigs.
+add_executable(xvert_test_intruder tools/command_intruder.cpp)
+target_link_libraries(xvert_test_intruder PRIVATE xvert_dds)
+target_compile_options(xvert_test_intruder PRIVATE ${XVERT_WARNINGS})
+
 # Integration tests with real processes (tests/integration/*.sh); exit code
 # 77 reports a skip (with its reason on stdout). Run one at a time: they
 # pace real-time loops on a 2-core machine.
 foreach(t frames_reach_reader lockstep_deterministic lockstep_virtual_delay dds_across_netns signal_and_refusal
-          hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot hitl_loop_can)
+          stranger_commands failsafe_stale_path hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot hitl_loop_can)
   add_test(NAME integration.${t}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)

@@ -274,7 +274,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_hil_monitor: %s\n", e.what());
     return 2;
   }
-  cfg.participant_name = "xvert_hil_monitor";
+  cfg.participant_name = std::string(dds::role::kMonitor);
   cfg.track_discovery = true;
   hil::MonitorConfig mcfg;
   mcfg.fc_silent_after_ns = static_cast<std::int64_t>(fc_silent_ms * 1e6);

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     if (app.count("--partition") > 0) o.dds.partition = partition;
     if (const std::string why = xvert::dds::PartitionError(o.dds.partition); !why.empty())
       throw std::runtime_error((app.count("--partition") > 0 ? std::string("--partition") : rig_path) + ": " + why);
-    o.dds.participant_name = "xvert_hil_server";
+    o.dds.participant_name = std::string(xvert::dds::role::kServer);
     o.cpu = cpu >= -1 ? cpu : rig.dds_cpu;
     o.rig_name = rig.name;
     o.rate_hz = rig.rate_hz;

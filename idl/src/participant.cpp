@@ -208,6 +208,15 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
                info.status == frtps::ReaderDiscoveryInfo::REMOVED_READER);
   }
 
+  std::optional<DiscoveredParticipant> Owner(const frtps::GUID_t& guid) const {
+    const std::string key = Hex(guid.guidPrefix);
+    const std::string id = EntityHex(guid.entityId);
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto p = participants_.find(key);
+    if (p == participants_.end() || p->second.endpoints.count(id) == 0) return std::nullopt;
+    return DiscoveredParticipant{p->second.name, key, {}, {}};
+  }
+
   std::vector<DiscoveredParticipant> Snapshot() const {
     std::vector<DiscoveredParticipant> out;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -237,6 +246,13 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
     std::map<std::string, Endpoint> endpoints;  // by entity id
   };
 
+  static std::string EntityHex(const frtps::EntityId_t& e) {
+    char id[16];
+    std::snprintf(id, sizeof id, "%02x%02x%02x%02x", e.value[0], e.value[1], e.value[2], e.value[3]);
+    return id;
+  }
+
+ public:
   static std::string Hex(const frtps::GuidPrefix_t& p) {
     static constexpr char kDigits[] = "0123456789abcdef";
     std::string s;
@@ -246,14 +262,14 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
     }
     return s;
   }
+
+ private:
   void OnEndpoint(const frtps::GUID_t& guid, std::string topic, const std::vector<std::string>& partitions,
                   bool writer, bool removed) {
     const bool here = partitions.empty() ? partition_.empty()
                                          : std::find(partitions.begin(), partitions.end(), partition_) != partitions.end();
     const std::string key = Hex(guid.guidPrefix);
-    char id[16];
-    std::snprintf(id, sizeof id, "%02x%02x%02x%02x", guid.entityId.value[0], guid.entityId.value[1],
-                  guid.entityId.value[2], guid.entityId.value[3]);
+    const std::string id = EntityHex(guid.entityId);
     std::lock_guard<std::mutex> lock(mutex_);
     Remote& r = participants_[key];  // an endpoint may be reported before its participant's name
     if (removed || !here) {
@@ -623,6 +639,18 @@ const DdsConfig& Participant::config() const noexcept { return impl_->config; }
 
 std::vector<DiscoveredParticipant> Participant::Discovered() const {
   return impl_->discovery ? impl_->discovery->Snapshot() : std::vector<DiscoveredParticipant>{};
+}
+
+std::optional<DiscoveredParticipant> Participant::OwnerOf(const std::array<std::uint8_t, 16>& endpoint_guid) const {
+  if (!impl_->discovery) return std::nullopt;
+  frtps::GUID_t g;
+  for (std::size_t i = 0; i < 12; ++i) g.guidPrefix.value[i] = endpoint_guid[i];
+  for (std::size_t i = 0; i < 4; ++i) g.entityId.value[i] = endpoint_guid[12 + i];
+  return impl_->discovery->Owner(g);
+}
+
+std::string Participant::GuidPrefix() const {
+  return detail::DiscoveryListener::Hex(impl_->participant->guid().guidPrefix);
 }
 
 detail::WriterImplPtr Participant::MakeWriterImpl(std::string_view topic_name, detail::TypeFactory factory, Qos q,

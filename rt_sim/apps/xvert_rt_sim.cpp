@@ -99,6 +99,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 0.99));
   app.add_option("--delay-seed", delay_seed, "seed of the virtual link delay's draws (the batch replay's: 7)");
   app.add_option("--fc-compute-seed", compute_seed, "seed of the FC compute time's draws (the batch replay's: 11)");
+  std::string failsafe_name;
+  int stale_after = 0;
+  app.add_option("--failsafe", failsafe_name,
+                 "HITL, lockstep: what the plant gets once the command path is stale: hold | hover | motors_off | "
+                 "stop (overrides the rig's loop.failsafe)")
+      ->check(CLI::IsMember({"hold", "hover", "motors_off", "stop"}));
+  app.add_option("--stale-after-periods", stale_after,
+                 "periods in a row without a new command that make the command path stale (overrides the rig's "
+                 "loop.stale_after_periods)")
+      ->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
 
   sim::LoadedExperiment e;
@@ -125,6 +135,8 @@ int main(int argc, char** argv) {
   node::NodeOptions o;
   const std::string apply = apply_name.empty() ? rig.command_apply : apply_name;
   (void)sim::ParseApplyMode(apply, &o.loop.apply);  // both checked when read
+  (void)node::ParseFailsafeAction(failsafe_name.empty() ? rig.failsafe : failsafe_name, &o.loop.failsafe);  // checked
+  o.loop.stale_after_periods = stale_after > 0 ? stale_after : rig.stale_after_periods;
   std::string spec_error;
   if (!compute_spec.empty() && !sim::DelayModel::FromSpec(compute_spec, 0.0, &o.loop.fc_compute, &spec_error)) {
     std::fprintf(stderr, "xvert_rt_sim: --fc-compute: %s\n", spec_error.c_str());
@@ -183,7 +195,7 @@ int main(int argc, char** argv) {
                  why.c_str());
     return 2;
   }
-  o.dds.participant_name = "xvert_rt_sim";
+  o.dds.participant_name = std::string(xvert::dds::role::kSimulator);
   o.responder = responder;
   o.responder_fc = s.fc;
   o.publisher_cpu = rig.dds_cpu;
@@ -213,6 +225,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "xvert_rt_sim: %s: cannot write the report\n", report_json.c_str());
       return 2;
     }
+  }
+  if (r.stats.stopped_by_failsafe) {
+    std::fprintf(stderr, "xvert_rt_sim: the failsafe stopped the run (the command path went stale)\n");
+    return 3;
   }
   return 0;
 }

@@ -33,6 +33,9 @@ struct CommandPod {
   std::int64_t send_mono_ns = 0;
   std::int64_t receive_mono_ns = 0;  // when the subscriber thread took it (not on the wire)
   CommandSource source = CommandSource::kSil;
+  // Set by the subscriber thread (not on the wire): written by the command
+  // path's writer (command_check.hpp).
+  bool from_expected_writer = true;
   float delta_right_rad = 0.0f, delta_left_rad = 0.0f, tau_right = 0.0f, tau_left = 0.0f;
   float delta_a_rad = 0.0f, delta_e_rad = 0.0f, tau_r = 0.0f, tau_t = 0.0f;
 };
@@ -61,6 +64,7 @@ struct SummaryPod {
 };
 
 inline constexpr int kCommandAgeBins = 16;
+inline constexpr int kCommandRejectReasons = 6;  // command_check.hpp's CommandReject
 
 struct LoopStatsPod {
   std::uint32_t run_id = 0;
@@ -91,6 +95,19 @@ struct LoopStatsPod {
   std::uint64_t commands_stale = 0;  // arrived after a newer one took effect: never applied
   std::uint64_t commands_overflow = 0;  // found the plant's timeline full (a virtual delay beyond 0.6 s)
   std::uint64_t virtual_lost = 0;    // lockstep: commands the virtual delay model lost
+  // Commands refused before the plant, by reason (command_check.hpp's
+  // CommandReject order).
+  std::array<std::uint64_t, kCommandRejectReasons> commands_rejected{};
+  // The failsafe (command_path_watch.hpp): times the command path went
+  // stale, periods spent stale, the longest episode, whether it is stale
+  // now, the simulation time it first went stale (-1: never), the action.
+  std::uint64_t stale_events = 0;
+  std::uint64_t failsafe_periods = 0;
+  std::uint64_t failsafe_longest_periods = 0;
+  bool failsafe_engaged = false;
+  double failsafe_first_s = -1.0;
+  std::uint8_t failsafe_action = 0;  // FailsafeAction
+  bool stopped_by_failsafe = false;  // FailsafeAction::kStop ended the run
   std::array<std::uint64_t, kCommandAgeBins> command_age_hist{};
   std::uint64_t no_command_steps = 0;
   // Soak summaries (RtLoop::Config::summary_period_steps): set on the

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "command_writer_gate.hpp"
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/process_memory.hpp"
@@ -22,6 +24,26 @@ namespace xvert::sim::node {
 namespace {
 
 using std::chrono::milliseconds;
+
+// The pinned server counts as dead, and another server-role writer may take
+// its place, after this many periods without a command from it.
+constexpr std::int64_t kPinnedServerSilentPeriods = 4;
+
+// Until `until`: a participant of the server role that reads frames and
+// writes commands in this partition.
+bool WaitForServer(const dds::Participant& p, std::chrono::steady_clock::time_point until) {
+  const auto has = [](const std::vector<std::string>& v, std::string_view t) {
+    return std::find(v.begin(), v.end(), t) != v.end();
+  };
+  for (;;) {
+    for (const dds::DiscoveredParticipant& d : p.Discovered())
+      if (d.name == dds::role::kServer && has(d.reads, msg::topic::kSensorFrame) &&
+          has(d.writes, msg::topic::kActuatorCommand))
+        return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+}
 
 template <typename A, typename B>
 void CopyArray(const A& from, B& to) {
@@ -96,6 +118,12 @@ msg::LoopStats ToMsg(const LoopStatsPod& p) {
   m.loop_delay_total(ToMsg(p.loop_delay));
   m.apply_mode(p.apply_mode);
   m.commands_stale(p.commands_stale);
+  m.commands_rejected(p.commands_rejected);
+  m.stale_events(p.stale_events);
+  m.failsafe_periods(p.failsafe_periods);
+  m.failsafe_longest_periods(p.failsafe_longest_periods);
+  m.failsafe_engaged(p.failsafe_engaged);
+  m.failsafe_action(p.failsafe_action);
   return m;
 }
 
@@ -252,6 +280,47 @@ struct SummaryWriter {
   }
 };
 
+// Faults said as they happen, whatever the progress setting: commands
+// refused (a line per statistics snapshot that finds more), the command
+// path going stale and coming back (at most a line a second each, with
+// the totals, so that a lossy link does not flood the terminal).
+struct FaultCrier {
+  LoopStatsPod said;  // the last snapshot spoken of
+  std::int64_t stale_line_ns = 0, back_line_ns = 0;
+  std::uint64_t stale_said = 0;  // stale events spoken of
+
+  void Say(const LoopStatsPod& st, const NodeOptions& o) {
+    const std::int64_t now = rt::MonotonicNs();
+    if (st.commands_rejected != said.commands_rejected) {
+      std::string reasons;
+      for (int i = 0; i < kCommandRejectReasons; ++i) {
+        const auto b = static_cast<size_t>(i);
+        if (st.commands_rejected[b] == said.commands_rejected[b]) continue;
+        reasons += " " + std::string(ToString(static_cast<CommandReject>(i))) + " +" +
+                   std::to_string(st.commands_rejected[b] - said.commands_rejected[b]) + " (total " +
+                   std::to_string(st.commands_rejected[b]) + ")";
+      }
+      std::fprintf(stderr, "[rt_sim] t %.3f s: REFUSED commands before the plant:%s\n", st.sim_time_s,
+                   reasons.c_str());
+    }
+    if (st.stale_events != stale_said && (stale_said == 0 || now - stale_line_ns >= 1'000'000'000)) {
+      std::fprintf(stderr,
+                   "[rt_sim] t %.3f s: COMMAND PATH STALE: %" PRId64 " periods without a new command (%" PRIu64
+                   " times so far, %" PRIu64 " periods stale in all); failsafe: %s%s\n",
+                   st.sim_time_s, o.loop.stale_after_periods, st.stale_events, st.failsafe_periods,
+                   ToString(o.loop.failsafe), st.stopped_by_failsafe ? ", the run stops" : "");
+      stale_said = st.stale_events;
+      stale_line_ns = now;
+    }
+    if (said.failsafe_engaged && !st.failsafe_engaged && now - back_line_ns >= 1'000'000'000) {
+      std::fprintf(stderr, "[rt_sim] t %.3f s: command path back (longest stale episode so far %.0f ms)\n",
+                   st.sim_time_s, double(st.failsafe_longest_periods) / st.rate_hz * 1e3);
+      back_line_ns = now;
+    }
+    said = st;
+  }
+};
+
 void PrintProgress(const LoopStatsPod& p, std::int64_t total_steps) {
   std::fprintf(stderr,
                "[rt_sim] t %6.1f s  step %7" PRIu64 "/%" PRId64 "  wake-up p50 %5.0f us p99 %6.0f us max %7.0f us  "
@@ -290,7 +359,11 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   rt::PinCurrentThread(o.publisher_cpu);
 
   std::string err;
-  auto participant = dds::Participant::Create(o.dds, &err);
+  // Discovery data: which participant wrote a command (the server's role,
+  // command_writer_gate.hpp), and which role a frame reader has.
+  dds::DdsConfig dds_config = o.dds;
+  dds_config.track_discovery = true;
+  auto participant = dds::Participant::Create(dds_config, &err);
   if (!participant) {
     res.error = "DDS participant: " + err;
     return res;
@@ -336,12 +409,22 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     }
   }
 
-  if (o.wait_for_readers > 0 &&
-      !frame_writer->WaitForMatch(o.wait_for_readers + (o.responder ? 1 : 0),
-                                  milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0)))) {
-    res.error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
-                std::to_string(o.wait_timeout_s) + " s";
-    return res;
+  if (o.wait_for_readers > 0) {
+    const auto timeout = milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0));
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    if (!frame_writer->WaitForMatch(o.wait_for_readers + (o.responder ? 1 : 0), timeout)) {
+      res.error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
+                  std::to_string(o.wait_timeout_s) + " s";
+      return res;
+    }
+    // HITL and lockstep through a server: one of them must be the server's,
+    // with its command writer, or the first frames go unanswered.
+    if (o.loop.mode != Mode::kSil && !o.responder && !WaitForServer(*participant, until)) {
+      res.error = "DDS: " + std::to_string(o.wait_for_readers) + " frame readers matched, but no " +
+                  std::string(dds::role::kServer) + " reading frames and writing commands in partition '" +
+                  o.dds.partition + "' within " + std::to_string(o.wait_timeout_s) + " s";
+      return res;
+    }
   }
 
   rt::RotatingFile truth_file;
@@ -369,7 +452,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   }
 
   std::atomic<bool> done{false}, subscriber_done{false};
-  std::atomic<std::uint64_t> commands_taken{0}, commands_dds_stamped{0};
+  std::atomic<std::uint64_t> commands_taken{0}, commands_dds_stamped{0}, command_writer_changes{0};
   std::uint64_t frames_published = 0, states_published = 0, responder_commands = 0;
   // For the tracking metrics: bounded by the run's length, or by one
   // repetition of a repeating maneuver (each repetition gets its own).
@@ -399,6 +482,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     FramePod f;
     StatePod s;
     LoopStatsPod st;
+    FaultCrier faults;
     std::array<double, 4> last_q{M_SQRT1_2, 0.0, M_SQRT1_2, 0.0};  // resting on the tail
     if (repeat) {
       // The per-repetition metrics' working memory (ComputeMetrics' own
@@ -472,6 +556,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       while (loop->stats_out().Pop(&st)) {
         any = true;
         stats_writer->Write(ToMsg(st));
+        faults.Say(st, o);
         if (o.progress && !finishing && !summaries) PrintProgress(st, loop->total_steps());
         if (st.summary) {
           summary.Write(st, st.final_window, frames_published, commands_taken.load(std::memory_order_relaxed),
@@ -492,11 +577,14 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     rt::PinCurrentThread(o.publisher_cpu);
     msg::ActuatorCommand c;
     dds::SampleMeta meta;
+    CommandWriterGate gate(*participant, o.responder, kPinnedServerSilentPeriods * loop->period_ns());
     while (!subscriber_done.load(std::memory_order_acquire)) {
       if (!command_reader->WaitTake(&c, milliseconds(20), &meta)) continue;
       const std::int64_t taken_ns = rt::MonotonicNs();
       commands_taken.fetch_add(1, std::memory_order_relaxed);
       CommandPod p = FromMsg(c);
+      p.from_expected_writer = gate.Expected(meta.writer_guid, taken_ns);
+      command_writer_changes.store(gate.changes(), std::memory_order_relaxed);
       // When DDS received it (this thread wakes a little later), else now.
       const bool stamped = meta.reception_mono_ns > 0 && meta.reception_mono_ns <= taken_ns;
       p.receive_mono_ns = stamped ? meta.reception_mono_ns : taken_ns;
@@ -601,6 +689,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   res.truth_rotations = truth_file.rotations();
   res.commands_taken = commands_taken.load();
   res.commands_dds_stamped = commands_dds_stamped.load();
+  res.command_writer_changes = command_writer_changes.load();
   res.wakeup_hist = loop->wakeup_total();
   if (!repeat && !metrics_gap && !m_t.empty() && m_t.back() >= man.metric_end_s - 1e-9) {
     res.metrics = ComputeMetrics(m_t, m_q, m_qref, m_u, man.metric_start_s, man.metric_end_s);
@@ -637,6 +726,12 @@ std::string SummaryJson(const SummaryPod& s) {
   return os.str();
 }
 
+std::uint64_t RefusedTotal(const LoopStatsPod& s) {
+  std::uint64_t n = 0;
+  for (const std::uint64_t c : s.commands_rejected) n += c;
+  return n;
+}
+
 }  // namespace
 
 std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
@@ -670,6 +765,22 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
   if (s.virtual_lost > 0) os << ", lost by the virtual delay " << s.virtual_lost;
   if (s.commands_overflow > 0) os << ", timeline full " << s.commands_overflow;
   os << "\n";
+  if (o.loop.mode != Mode::kSil) {
+    os << "  commands refused before the plant " << RefusedTotal(s);
+    for (int i = 0; i < kCommandRejectReasons; ++i)
+      if (s.commands_rejected[static_cast<size_t>(i)] > 0)
+        os << ", " << ToString(static_cast<CommandReject>(i)) << " " << s.commands_rejected[static_cast<size_t>(i)];
+    if (r.command_writer_changes > 0) os << "; the server's writer changed " << r.command_writer_changes << " times";
+    os << "\n  failsafe " << ToString(o.loop.failsafe) << " after " << o.loop.stale_after_periods
+       << " periods without a new command: the command path went stale " << s.stale_events << " times";
+    if (s.stale_events > 0) {
+      os << ", first at t " << s.failsafe_first_s << " s, " << s.failsafe_periods << " periods stale in all, longest "
+         << double(s.failsafe_longest_periods) / s.rate_hz * 1e3 << " ms";
+      if (s.failsafe_engaged) os << ", still stale at the end";
+    }
+    if (s.stopped_by_failsafe) os << "; the run was STOPPED by the failsafe";
+    os << "\n";
+  }
   os << SummaryLine("loop delay the plant felt (frame sampled -> command in effect)", s.loop_delay);
   if (o.loop.mode != Mode::kSil) {
     os << SummaryLine("  frame sampled -> frame sent (wake-up, integration, sensing) ", s.frame_sampled_to_sent);
@@ -727,7 +838,15 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"fc_compute\": " << rt::JsonQuote(o.loop.fc_compute.Describe())
      << ",\n  \"virtual_delay\": " << rt::JsonQuote(o.loop.virtual_delay.Describe())
      << ",\n  \"commands_stale\": " << s.commands_stale << ",\n  \"commands_overflow\": " << s.commands_overflow
-     << ",\n  \"virtual_lost\": " << s.virtual_lost;
+     << ",\n  \"virtual_lost\": " << s.virtual_lost << ",\n  \"commands_refused\": {\"total\": " << RefusedTotal(s);
+  for (int i = 0; i < kCommandRejectReasons; ++i)
+    os << ", \"" << ToString(static_cast<CommandReject>(i)) << "\": " << s.commands_rejected[static_cast<size_t>(i)];
+  os << "},\n  \"command_writer_changes\": " << r.command_writer_changes << ",\n  \"failsafe\": {\"action\": \""
+     << ToString(o.loop.failsafe) << "\", \"stale_after_periods\": " << o.loop.stale_after_periods
+     << ", \"stale_events\": " << s.stale_events << ", \"stale_periods\": " << s.failsafe_periods
+     << ", \"longest_ms\": " << double(s.failsafe_longest_periods) / s.rate_hz * 1e3
+     << ", \"first_s\": " << s.failsafe_first_s << ", \"stale_at_end\": " << (s.failsafe_engaged ? "true" : "false")
+     << ", \"stopped_run\": " << (s.stopped_by_failsafe ? "true" : "false") << "}";
   if (r.metrics_valid) {
     os << ",\n  \"tracking\": {\"rms_q\": [" << r.metrics.rms_q[0] << ", " << r.metrics.rms_q[1] << ", "
        << r.metrics.rms_q[2] << "], \"rms_q_mean\": " << r.metrics.rms_q_mean << ", \"mu\": [" << r.metrics.mu[0]

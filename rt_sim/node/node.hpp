@@ -70,6 +70,7 @@ struct NodeResult {
   std::uint64_t responder_commands = 0;
   std::uint64_t commands_taken = 0;   // from DDS by the subscriber (linger_s included)
   std::uint64_t commands_dds_stamped = 0;  // ... whose time is DDS's reception stamp (else: when taken)
+  std::uint64_t command_writer_changes = 0;  // a restarted server's writer pinned in the dead one's place
   std::uint64_t summaries = 0;        // soak summary windows written
   std::uint64_t truth_rotations = 0;
   RepetitionStats repetitions;        // repeating maneuver only

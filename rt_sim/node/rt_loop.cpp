@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "xvert/rt/clock.hpp"
+#include "xvert/sim/trim.hpp"
 
 namespace xvert::sim::node {
 
@@ -27,6 +28,7 @@ SummaryPod ToPod(const rt::LatencySummary& s) {
 RtLoop::RtLoop(const Config& c)
     : cfg_(c),
       sim_(c.sim),
+      watch_(c.stale_after_periods),
       timeline_(c.apply),
       compute_rng_(c.fc_compute_seed),
       delay_rng_(c.virtual_delay_seed) {
@@ -42,6 +44,11 @@ RtLoop::RtLoop(const Config& c)
   counters_.run_id = c.run_id;
   counters_.rate_hz = rate_hz_;
   counters_.apply_mode = static_cast<std::uint8_t>(c.apply);
+  counters_.failsafe_action = static_cast<std::uint8_t>(c.failsafe);
+  if (c.failsafe == FailsafeAction::kHover) {
+    const double tau = SolveHoverTrim(sim_.model()).tau_t0;
+    failsafe_input_ = PlantInput{0.0, 0.0, tau, tau};
+  }
 }
 
 void RtLoop::SetGrant(const rt::RealtimeGrant& g) {
@@ -55,9 +62,12 @@ void RtLoop::Notify() {
   publish_signal_.notify_one();
 }
 
-bool RtLoop::AcceptCommand(const CommandPod& c) const {
-  // Only this run's commands, and never one for a frame not yet sent.
-  return c.run_id == cfg_.run_id && last_sent_seq_ >= 0 && c.frame_seq <= static_cast<std::uint64_t>(last_sent_seq_);
+bool RtLoop::AcceptCommand(const CommandPod& c) {
+  const CommandExpectation e{cfg_.run_id, last_sent_seq_, static_cast<float>(cfg_.sim.vehicle.elevon_max_rad)};
+  const std::optional<CommandReject> r = CheckCommand(c, e);
+  if (!r) return true;
+  ++counters_.commands_rejected[static_cast<std::size_t>(*r)];
+  return false;
 }
 
 void RtLoop::AddToTimeline(const CommandPod& c, double arrive_s) {
@@ -174,6 +184,10 @@ void RtLoop::IntegratePeriod(std::int64_t now_ns) {
   const SensedStep& st = *sensed_;
   const std::int64_t k = st.k;
   const std::size_t n = timeline_.Period(st.t_s, sim_.dt_s(), segments_.data());
+  // Stale since an earlier period's end: the failsafe's input replaces the
+  // command in force until a new one takes effect.
+  bool failsafe_acts = watch_.stale() && cfg_.failsafe != FailsafeAction::kHold;
+  bool new_command = false;
   for (std::size_t i = 0; i < n; ++i) {
     const Timeline::Segment& g = segments_[i];
     pieces_[i].begin_s = g.begin_s;
@@ -181,7 +195,10 @@ void RtLoop::IntegratePeriod(std::int64_t now_ns) {
     pieces_[i].u = g.has_command ? PlantInput{g.payload.delta_right_rad, g.payload.delta_left_rad,
                                               g.payload.tau_right, g.payload.tau_left}
                                  : PlantInput{};
+    if (g.fresh) failsafe_acts = false;
+    if (failsafe_acts) pieces_[i].u = failsafe_input_;
     if (!g.fresh) continue;
+    new_command = true;
     // A command taking effect: the delay the plant felt, and (from DDS)
     // its path's timing.
     const std::int64_t felt_ns = std::llround(g.delay_s * 1e9);
@@ -233,6 +250,15 @@ void RtLoop::IntegratePeriod(std::int64_t now_ns) {
   ++steps_;
   counters_.steps = static_cast<std::uint64_t>(steps_);
   counters_.sim_time_s = sim_.time_s();
+
+  if (cfg_.mode != Mode::kSil) {
+    const CommandPathWatch::Event ev = watch_.EndOfPeriod(k, new_command, last.has_command);
+    if (ev != CommandPathWatch::Event::kNone) event_pending_ = true;
+    if (ev == CommandPathWatch::Event::kStale && cfg_.failsafe == FailsafeAction::kStop) {
+      counters_.stopped_by_failsafe = true;
+      total_steps_ = steps_;  // the run ends with this period
+    }
+  }
 }
 
 bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
@@ -266,7 +292,8 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
   // bounded work (histogram walks) done here, inside the measured time.
   if (steps_ > before) {
     const bool close_summary = cfg_.summary_period_steps > 0 && steps_ % cfg_.summary_period_steps == 0;
-    if (close_summary || steps_ % cfg_.stats_period_steps == 0) PublishStats(close_summary);
+    if (close_summary || event_pending_ || steps_ % cfg_.stats_period_steps == 0) PublishStats(close_summary);
+    event_pending_ = false;
   }
   // HITL's last step sends no frame: its ground truth and statistics get a
   // wake-up of their own.
@@ -290,6 +317,11 @@ LoopStatsPod RtLoop::Snapshot() const {
   p.loop_delay = ToPod(loop_delay_total_.Summary());
   p.frame_sampled_to_sent = ToPod(frame_sampled_to_sent_.Summary());
   p.commands_stale = timeline_.stale();
+  p.stale_events = watch_.events();
+  p.failsafe_periods = watch_.stale_periods();
+  p.failsafe_longest_periods = watch_.longest_periods();
+  p.failsafe_engaged = watch_.stale();
+  p.failsafe_first_s = watch_.first_stale_k() >= 0 ? double(watch_.first_stale_k()) * sim_.dt_s() : -1.0;
   return p;
 }
 

@@ -31,6 +31,8 @@
 #include <cstdint>
 #include <random>
 
+#include "command_check.hpp"
+#include "command_path_watch.hpp"
 #include "messages.hpp"
 #include "xvert/ctrl/flight_controller.hpp"
 #include "xvert/rt/latency_histogram.hpp"
@@ -73,6 +75,11 @@ class RtLoop {
     std::uint64_t fc_compute_seed = 11;
     DelayModel virtual_delay;
     std::uint64_t virtual_delay_seed = 7;
+    // HITL and lockstep: the command path is stale when no new command has
+    // taken effect for more than this many periods, and then the failsafe
+    // acts (command_path_watch.hpp). Hold: report only.
+    std::int64_t stale_after_periods = 2;
+    FailsafeAction failsafe = FailsafeAction::kHold;
   };
 
   static constexpr std::size_t kQueueCapacity = 1024;
@@ -112,6 +119,7 @@ class RtLoop {
   const Simulator& simulator() const { return sim_; }
   std::int64_t steps() const { return steps_; }
   std::int64_t total_steps() const { return total_steps_; }
+  std::int64_t period_ns() const { return period_ns_; }
   const Config& config() const { return cfg_; }
 
  private:
@@ -128,7 +136,8 @@ class RtLoop {
   // [t_k, t_k+1) for the frame last sensed: pieces, plant, ground truth.
   void IntegratePeriod(std::int64_t now_ns);
   void AddToTimeline(const CommandPod& c, double arrive_s);
-  bool AcceptCommand(const CommandPod& c) const;
+  // CheckCommand (command_check.hpp), counting what it refuses.
+  bool AcceptCommand(const CommandPod& c);
   void Notify();
   void PublishStats(bool close_summary);
 
@@ -146,6 +155,10 @@ class RtLoop {
   CommandQueue commands_;
   StatsQueue stats_;
   std::atomic<std::uint32_t> publish_signal_{0};
+
+  CommandPathWatch watch_;
+  PlantInput failsafe_input_;  // hover: both motors at tau_t,0; motors off: zero
+  bool event_pending_ = false;  // the path went stale or recovered: statistics now, not in a second
 
   Timeline timeline_;
   std::array<Timeline::Segment, Timeline::kMaxSegments> segments_;

@@ -341,3 +341,138 @@ TEST(RtLoop, SoakRepeatsTheManeuverAndClosesSummaryWindowsWithoutAllocating) {
 
 }  // namespace
 }  // namespace xvert::sim::node
+
+namespace xvert::sim::node {
+namespace {
+
+// Lockstep, every frame answered; `poison` also sends, before each real
+// answer, a command of this run for the same frame that must be refused.
+std::vector<StatePod> FlyLockstep(int steps, bool poison, LoopStatsPod* stats) {
+  auto loop = std::make_unique<RtLoop>(MakeConfig(Mode::kLockstep));
+  std::vector<StatePod> truth;
+  for (int k = 0; k < steps; ++k) {
+    if (poison) {
+      CommandPod nan = CommandFor(static_cast<std::uint64_t>(k), std::nanf(""));
+      CommandPod roll = CommandFor(static_cast<std::uint64_t>(k), 0.5f);
+      roll.delta_right_rad = 3.0f;
+      CommandPod foreign = CommandFor(static_cast<std::uint64_t>(k), 0.9f);
+      foreign.from_expected_writer = false;
+      CommandPod sil = CommandFor(static_cast<std::uint64_t>(k), 0.9f);
+      sil.source = CommandSource::kSil;
+      CommandPod other_run = CommandFor(static_cast<std::uint64_t>(k), 0.9f);
+      other_run.run_id = 43;
+      for (const CommandPod& c : {nan, roll, foreign, sil, other_run}) EXPECT_TRUE(loop->commands_in().Push(c));
+    }
+    EXPECT_TRUE(loop->commands_in().Push(CommandFor(static_cast<std::uint64_t>(k), 0.5f)));
+    loop->Step(nullptr);
+    StatePod s;
+    while (loop->states_out().Pop(&s)) truth.push_back(s);
+    FramePod f;
+    while (loop->frames_out().Pop(&f)) {
+    }
+    LoopStatsPod st;
+    while (loop->stats_out().Pop(&st)) {
+    }
+  }
+  *stats = loop->Snapshot();
+  return truth;
+}
+
+TEST(RtLoopCommandCheck, RefusedCommandsChangeNothingInThePlantAndAreCountedByReason) {
+  LoopStatsPod clean, poisoned;
+  const std::vector<StatePod> a = FlyLockstep(400, false, &clean);
+  const std::vector<StatePod> b = FlyLockstep(400, true, &poisoned);
+  ASSERT_EQ(a.size(), 400u);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].p_ned_m, b[i].p_ned_m) << "step " << i;
+    ASSERT_EQ(a[i].q, b[i].q) << "step " << i;
+    ASSERT_EQ(a[i].omega_rotor_radps, b[i].omega_rotor_radps) << "step " << i;
+  }
+  for (int r = 0; r < kCommandRejectReasons; ++r) EXPECT_EQ(clean.commands_rejected[static_cast<size_t>(r)], 0u);
+  auto refused = [&](CommandReject r) { return poisoned.commands_rejected[static_cast<size_t>(r)]; };
+  EXPECT_EQ(refused(CommandReject::kNonFinite), 400u);
+  EXPECT_EQ(refused(CommandReject::kOutOfRange), 400u);
+  EXPECT_EQ(refused(CommandReject::kForeignWriter), 400u);
+  EXPECT_EQ(refused(CommandReject::kWrongSource), 400u);
+  EXPECT_EQ(refused(CommandReject::kWrongRun), 400u);
+  EXPECT_EQ(refused(CommandReject::kFutureFrame), 0u);
+  EXPECT_EQ(poisoned.command_timeouts, 0u);
+}
+
+// Lockstep answered for the first 100 frames, then silent: the path goes
+// stale after the configured periods and the failsafe acts.
+struct Silence {
+  LoopStatsPod stats;
+  std::vector<StatePod> truth;
+  int steps = 0;
+};
+Silence FlyIntoSilence(FailsafeAction action, int steps) {
+  RtLoop::Config c = MakeConfig(Mode::kLockstep);
+  c.failsafe = action;
+  c.stale_after_periods = 3;
+  c.lockstep_timeout_ns = 100'000;  // unanswered frames time out quickly
+  auto loop = std::make_unique<RtLoop>(c);
+  Silence out;
+  for (int k = 0; k < steps; ++k) {
+    if (k < 100) {
+      EXPECT_TRUE(loop->commands_in().Push(CommandFor(static_cast<std::uint64_t>(k), 0.5f)));
+    }
+    const bool more = loop->Step(nullptr);
+    ++out.steps;
+    StatePod s;
+    while (loop->states_out().Pop(&s)) out.truth.push_back(s);
+    FramePod f;
+    while (loop->frames_out().Pop(&f)) {
+    }
+    LoopStatsPod st;
+    while (loop->stats_out().Pop(&st)) {
+    }
+    if (!more) break;
+  }
+  out.stats = loop->Snapshot();
+  return out;
+}
+
+TEST(RtLoopFailsafe, AStalePathIsFoundAfterTheConfiguredPeriodsAndTimed) {
+  const Silence hold = FlyIntoSilence(FailsafeAction::kHold, 150);
+  EXPECT_EQ(hold.steps, 150);
+  EXPECT_EQ(hold.stats.stale_events, 1u);
+  // Periods 100, 101, 102 bring no new command: stale at the end of 102.
+  EXPECT_DOUBLE_EQ(hold.stats.failsafe_first_s, 102 * 0.005);
+  EXPECT_EQ(hold.stats.failsafe_periods, 150u - 102u);
+  EXPECT_EQ(hold.stats.failsafe_longest_periods, 48u);
+  EXPECT_TRUE(hold.stats.failsafe_engaged);
+  EXPECT_EQ(hold.stats.failsafe_action, static_cast<std::uint8_t>(FailsafeAction::kHold));
+}
+
+TEST(RtLoopFailsafe, HoverAndMotorsOffReplaceTheStaleCommandFromTheNextPeriod) {
+  const Silence hold = FlyIntoSilence(FailsafeAction::kHold, 160);
+  const Silence hover = FlyIntoSilence(FailsafeAction::kHover, 160);
+  const Silence off = FlyIntoSilence(FailsafeAction::kMotorsOff, 160);
+  ASSERT_EQ(hold.truth.size(), 160u);
+  ASSERT_EQ(hover.truth.size(), 160u);
+  ASSERT_EQ(off.truth.size(), 160u);
+  // Up to the period that found the path stale, the same flight.
+  for (std::size_t i = 0; i <= 102; ++i) {
+    ASSERT_EQ(hold.truth[i].omega_rotor_radps, hover.truth[i].omega_rotor_radps) << i;
+    ASSERT_EQ(hold.truth[i].omega_rotor_radps, off.truth[i].omega_rotor_radps) << i;
+  }
+  // Then: held at tau 0.5, the hover trim (above 0.5 here) and zero.
+  EXPECT_NE(hold.truth[103].omega_rotor_radps, hover.truth[103].omega_rotor_radps);
+  EXPECT_LT(off.truth[159].omega_rotor_radps[0], 0.2 * hold.truth[159].omega_rotor_radps[0]);
+  EXPECT_NE(hover.truth[159].omega_rotor_radps[0], hold.truth[159].omega_rotor_radps[0]);
+  EXPECT_EQ(hover.stats.stale_events, 1u);
+  EXPECT_EQ(off.stats.stale_events, 1u);
+}
+
+TEST(RtLoopFailsafe, StopEndsTheRunAtThePeriodThatFoundThePathStale) {
+  const Silence stop = FlyIntoSilence(FailsafeAction::kStop, 1000);
+  EXPECT_EQ(stop.steps, 103);
+  EXPECT_EQ(stop.truth.size(), 103u);
+  EXPECT_TRUE(stop.stats.stopped_by_failsafe);
+  EXPECT_EQ(stop.stats.stale_events, 1u);
+}
+
+}  // namespace
+}  // namespace xvert::sim::node

@@ -64,6 +64,18 @@ RigParams LoadRig(const std::string& path) {
                   v.Require(r.command_apply == "arrival" || r.command_apply == "next_frame",
                             "must be arrival or next_frame");
                 }},
+               {"stale_after_periods",
+                [&](const Value& v) {
+                  r.stale_after_periods = v.Integer();
+                  v.Require(r.stale_after_periods >= 1 && r.stale_after_periods <= 1000, "must be in [1, 1000] periods");
+                }},
+               {"failsafe",
+                [&](const Value& v) {
+                  r.failsafe = v.String();
+                  v.Require(r.failsafe == "hold" || r.failsafe == "hover" || r.failsafe == "motors_off" ||
+                                r.failsafe == "stop",
+                            "must be hold, hover, motors_off or stop");
+                }},
                {"dds_cpu",
                 [&](const Value& v) {
                   r.dds_cpu = v.Integer();

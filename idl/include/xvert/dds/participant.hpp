@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -106,6 +107,17 @@ struct DiscoveredParticipant {
   std::vector<std::string> writes;  // topics it writes in this partition, sorted
   std::vector<std::string> reads;   // topics it reads in this partition, sorted
 };
+
+// The participant names of the rig's roles. A process names its participant
+// after its role; rt_sim takes commands only from a participant of the
+// server role, and its --wait-readers waits for one. A name is no
+// credential (anyone can take it): against a stranger who imitates the
+// server, the rig's DDS Security identities are the defence.
+namespace role {
+inline constexpr std::string_view kSimulator = "xvert_rt_sim";
+inline constexpr std::string_view kServer = "xvert_hil_server";
+inline constexpr std::string_view kMonitor = "xvert_hil_monitor";
+}  // namespace role
 
 // T's generated TopicDataType, canonical topic name and QoS. Defined for the
 // six topic types only; any other T does not compile (incomplete type).
@@ -311,6 +323,13 @@ class Participant {
   // endpoints in this partition, sorted by name (empty unless
   // config.track_discovery); their endpoints in other partitions are left out.
   std::vector<DiscoveredParticipant> Discovered() const;
+  // The discovered participant that owns the endpoint `endpoint_guid` (a
+  // SampleMeta::writer_guid), if that endpoint is one of its endpoints in
+  // this partition; nullopt otherwise, and always without track_discovery.
+  // Its writes and reads lists are left empty.
+  std::optional<DiscoveredParticipant> OwnerOf(const std::array<std::uint8_t, 16>& endpoint_guid) const;
+  // This participant's GUID prefix, 24 hex digits (as DiscoveredParticipant).
+  std::string GuidPrefix() const;
 
  private:
   explicit Participant(std::shared_ptr<detail::ParticipantImpl> impl) noexcept;

@@ -31,6 +31,13 @@ struct RigParams {
   // instant, inside the period) or "next_frame" (at the next frame); the
   // simulator's sim::ParseApplyMode reads it.
   std::string command_apply = "arrival";
+  // The failsafe where the plant is: after this many periods in a row
+  // without a new command the command path is stale, and rt_sim holds the
+  // last command, commands hover trim, turns the motors off or stops the
+  // run: "hold", "hover", "motors_off", "stop" (the simulator's
+  // node::ParseFailsafeAction reads it).
+  int stale_after_periods = 2;
+  std::string failsafe = "hold";
   int dds_cpu = -1;                  // the DDS threads' CPU, -1: not pinned
   // The FC link of hil_server (drivers/PROTOCOL.md): its transport and
   // where it reaches the flight controller. hil_server's flags override.

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The failsafe where the plant is: a real-time HITL loop (rt_sim, hil_server,
+# FC emulator) with --failsafe hover, whose server is first stopped
+# (SIGSTOP, 2 s) and later killed (SIGKILL) and restarted 3 s afterwards.
+# rt_sim must say each time, live, that the command path is stale and that
+# it is back; count the episodes; time them (the longest covers the kill,
+# its restart and its rediscovery); pin the restarted server's writer in
+# the dead one's place (exactly one change); and refuse nothing of the real
+# servers. Real time on a noisy machine: spontaneous stale episodes (two
+# periods without a command) may add to the count, so it is a lower bound;
+# the durations have a margin of a second above and a tenth below.
+set -uo pipefail
+BUILD=$1
+SRC=$2
+OUT=$(mktemp -d)
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null; kill -INT "$p" 2>/dev/null; done
+  wait 2>/dev/null
+  rm -rf "$OUT"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; cat "$OUT/rt_sim.err" 2>/dev/null | tail -20; exit 1; }
+field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+PART="it_failsafe_$$_$RANDOM"
+BASE=$((46000 + 3 * ($$ % 300)))
+GAINS="$SRC/config/gains/hitl.yaml"
+
+"$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port $((BASE + 1)) --server 127.0.0.1 --controller INDI \
+  --gains "$GAINS" --quiet >"$OUT/fc.txt" 2>&1 &
+PIDS+=($!)
+server() {
+  "$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$((BASE + 1))" --bind "127.0.0.1:$BASE" --partition "$PART" \
+    --quiet >>"$OUT/server.txt" 2>&1 &
+  SERVER=$!
+  PIDS+=("$SERVER")
+}
+server
+"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$GAINS" --duration 20 --partition "$PART" \
+  --wait-readers 1 --failsafe hover --stale-after-periods 2 --quiet --report-json "$OUT/rt_sim.json" \
+  >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err" &
+SIM=$!
+sleep 5
+kill -STOP "$SERVER"
+sleep 2
+kill -CONT "$SERVER"
+sleep 3
+kill -KILL "$SERVER"
+wait "$SERVER" 2>/dev/null
+sleep 3
+server
+wait "$SIM"
+rc=$?
+cat "$OUT/rt_sim.txt"
+grep -E 'STALE|back|REFUSED' "$OUT/rt_sim.err" | head -20
+[ "$rc" -eq 0 ] || fail "rt_sim exited $rc"
+R="$OUT/rt_sim.json"
+events=$(field "$R" '["failsafe"]["stale_events"]')
+longest=$(field "$R" '["failsafe"]["longest_ms"]')
+periods=$(field "$R" '["failsafe"]["stale_periods"]')
+changes=$(field "$R" '["command_writer_changes"]')
+refused=$(field "$R" '["commands_refused"]["total"]')
+echo "stale events $events, longest $longest ms, stale periods $periods, server writer changes $changes, refused $refused"
+[ "$events" -ge 2 ] || fail "expected at least 2 stale episodes (SIGSTOP, SIGKILL), got $events"
+/usr/bin/python3 -c "import sys; l=float(sys.argv[1]); sys.exit(0 if 2900 <= l <= 5000 else 1)" "$longest" ||
+  fail "the longest stale episode ($longest ms) should cover the 3 s restart"
+# 2 s stopped + 3 s dead, 200 periods a second, less a tenth for timing.
+[ "$periods" -ge 900 ] || fail "only $periods periods stale for 5 s of a silent server"
+[ "$changes" -eq 1 ] || fail "expected the restarted server pinned once, got $changes changes"
+[ "$refused" -eq 0 ] || fail "$refused commands of the real servers refused"
+grep -q 'COMMAND PATH STALE' "$OUT/rt_sim.err" || fail "no live stale message"
+grep -q 'command path back' "$OUT/rt_sim.err" || fail "no live message when the path came back"
+[ "$(field "$R" '["failsafe"]["action"]')" = hover ] || fail "the failsafe's action is not in the report"
+echo "PASS: both server outages found stale, timed (longest $longest ms) and survived by the loop"

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# A stranger on the rig's DDS domain (tests/tools/command_intruder.cpp)
+# reads the public frames and answers each with a command of its own, as a
+# server would: a plausible full roll, NaN, out of range. rt_sim refuses
+# every one of them (foreign_writer: not the server's writer) and the plant
+# flies exactly as without the stranger: the lockstep loop through the real
+# hil_server and FC emulator is deterministic, so the ground truth must be
+# bit-identical to the same run alone. Three strangers:
+#   1. in the rig's partition (plausible roll)
+#   2. in partition '*' (NaN), which matches every partition
+#   3. from another network namespace over UDP only (out of range; root)
+# Each stranger's written count bounds what rt_sim reports it refused.
+set -uo pipefail
+BUILD=$1
+SRC=$2
+OUT=$(mktemp -d)
+NS="" VH=""
+INTRUDERS=()
+cleanup() {
+  for p in "${INTRUDERS[@]}"; do kill -INT "$p" 2>/dev/null; done
+  wait 2>/dev/null
+  [ -n "$NS" ] && ip netns del "$NS" 2>/dev/null
+  [ -n "$VH" ] && ip link del "$VH" 2>/dev/null
+  rm -rf "$OUT"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+INTRUDER="$BUILD/tests/xvert_test_intruder"
+field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+
+loop() {  # out-dir partition
+  bash "$SRC/scripts/hitl_loop.sh" --build "$BUILD" --mode lockstep --controller INDI --duration 8 --seed 3 \
+    --partition "$2" --out "$OUT/$1" --quiet >"$OUT/$1.txt" 2>&1 || { cat "$OUT/$1.txt"; fail "the $1 loop failed"; }
+}
+written() { sed -n 's/^frames \([0-9]*\) written \([0-9]*\)$/\2/p' "$1"; }
+
+loop alone "it_stranger_alone_$$"
+rows=$(($(wc -l <"$OUT/alone/truth.csv") - 1))
+[ "$rows" -eq 1600 ] || fail "expected 1600 steps of ground truth alone, got $rows"
+
+PART="it_stranger_$$"
+"$INTRUDER" --partition "$PART" --values roll --duration 60 >"$OUT/roll.txt" 2>&1 &
+INTRUDERS+=($!)
+"$INTRUDER" --partition '*' --values nan --duration 60 >"$OUT/nan.txt" 2>&1 &
+INTRUDERS+=($!)
+if [ "$(id -u)" -eq 0 ] && ip netns add "xvst$$" 2>/dev/null; then
+  NS="xvst$$" VH="xvsh$$"
+  ip link add "$VH" type veth peer name "xvsf$$" && ip link set "xvsf$$" netns "$NS" || fail "veth"
+  ip addr add 10.213.9.1/24 dev "$VH" && ip link set "$VH" up || fail "veth address"
+  ip -n "$NS" addr add 10.213.9.2/24 dev "xvsf$$" && ip -n "$NS" link set "xvsf$$" up && ip -n "$NS" link set lo up ||
+    fail "veth address in the namespace"
+  ip netns exec "$NS" "$INTRUDER" --partition "$PART" --values range --udp-only --peer 10.213.9.1 --duration 60 \
+    >"$OUT/range.txt" 2>&1 &
+  INTRUDERS+=($!)
+else
+  echo "NOTE: not root or no network namespaces: the stranger from another namespace is left out"
+fi
+sleep 2  # the strangers are discovered
+loop attacked "$PART"
+for p in "${INTRUDERS[@]}"; do kill -INT "$p" 2>/dev/null; done
+wait 2>/dev/null
+INTRUDERS=()
+
+total=0
+for s in roll nan range; do
+  [ -f "$OUT/$s.txt" ] || continue
+  n=$(written "$OUT/$s.txt")
+  [ -n "$n" ] || { cat "$OUT/$s.txt"; fail "the $s stranger did not report"; }
+  [ "$n" -gt 100 ] || { cat "$OUT/$s.txt"; fail "the $s stranger answered only $n frames: it never really joined"; }
+  echo "stranger $s: $(cat "$OUT/$s.txt")"
+  total=$((total + n))
+done
+R="$OUT/attacked/rt_sim.json"
+refused=$(field "$R" '["commands_refused"]["foreign_writer"]')
+others=$(field "$R" '["commands_refused"]["total"] - d["commands_refused"]["foreign_writer"]')
+echo "rt_sim refused $refused commands as foreign_writer (the strangers wrote $total); other reasons $others"
+grep 'commands refused' "$OUT/attacked/rt_sim.txt"
+[ "$others" -eq 0 ] || fail "commands of the real server were refused"
+# Every stranger's command that reached rt_sim's loop was refused. Not all
+# of them reach it: its command reader keeps the last 8 samples, and four
+# writers answering each frame in bursts can overwrite some before they are
+# taken (they never reach the plant either); those answering the last
+# frames arrive after the loop ended. So at least 90 %, at most all.
+[ "$refused" -le "$total" ] || fail "refused $refused > written $total"
+[ $((refused * 10)) -ge $((total * 9)) ] || fail "refused $refused, but the strangers wrote $total"
+[ "$(field "$R" '["lockstep_timeouts"]')" -eq 0 ] || fail "lockstep timeouts with the strangers"
+cmp -s "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" ||
+  { diff "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" | head -4; fail "the strangers changed the flight"; }
+grep -qi nan "$OUT/attacked/truth.csv" && fail "NaN in the ground truth"
+echo "PASS: $rows steps bit-identical with and without the strangers; $refused of their $total commands refused"
