@@ -40,6 +40,41 @@ def load_jsonl(path):
     return rows
 
 
+def count_rows(d, base):
+    """Data rows of DIR/base and its rotated files base.1, base.2, ...: lines
+    that are not comments or the header, and how many of them do not have
+    the header's column count (a torn row)."""
+    rows = bad = 0
+    names = [base] + sorted((n for n in os.listdir(d) if n.startswith(base + ".") and n[len(base) + 1:].isdigit()),
+                            key=lambda n: int(n[len(base) + 1:]))
+    for n in names:
+        header = None
+        with open(f"{d}/{n}", errors="replace") as f:
+            for line in f:
+                if line.startswith("#"):
+                    continue
+                cols = line.rstrip("\n").count(",") + 1
+                if header is None:
+                    header = cols
+                    continue
+                rows += 1
+                if cols != header or not line.endswith("\n"):
+                    bad += 1
+    return rows, bad
+
+
+def trend(ys):
+    """Least-squares slope of ys against 0..n-1, its standard error, the mean."""
+    n = len(ys)
+    xm = (n - 1) / 2.0
+    ym = sum(ys) / n
+    sxx = sum((i - xm) ** 2 for i in range(n))
+    slope = sum((i - xm) * (y - ym) for i, y in enumerate(ys)) / sxx
+    resid = sum((y - ym - slope * (i - xm)) ** 2 for i, y in enumerate(ys))
+    se = math.sqrt(resid / (n - 2) / sxx) if n > 2 else 0.0
+    return slope, se, ym
+
+
 class Verdict:
     def __init__(self):
         self.rows = []
@@ -125,6 +160,22 @@ def main():
             f"{h['frames_sent']} = {h['on_time']} + {h['late']} + {h['lost']} (outstanding {h['outstanding']})",
             "exact, none left")
     v.info("  lost / late replies", f"{h['lost']} / {h['late']}")
+
+    # No row lost on the way to the files, counted in the files themselves:
+    # the rows of the CSV and its rotated copies (a comment line and the
+    # header are not rows) against what the writer says it left on disk.
+    for label, base, j, on_disk, lost in (
+            ("ground-truth CSV", "truth.csv", r, "truth_rows_on_disk", "truth_rows_lost"),
+            ("latency log", "latency_log.csv", h, "log_rows_on_disk", "log_write_lost")):
+        if not os.path.exists(f"{d}/{base}"):
+            continue
+        rows, bad = count_rows(d, base)
+        v.check(f"{label}: rows in the files = rows the writer kept", rows == j.get(on_disk, -1) and bad == 0,
+                f"{rows} (unparsable {bad}) = {j.get(on_disk, 'missing')}", "exact")
+        v.check(f"{label}: rows lost to failed writes", j.get(lost, -1) == 0, j.get(lost, "missing"), "0")
+    v.check("latency log: rows dropped for a full queue", h.get("log_dropped", -1) == 0, h.get("log_dropped"), "0")
+    v.check("ground truth: samples dropped before the file", r.get("states_dropped", -1) == 0,
+            r.get("states_dropped"), "0")
     v.check("FC got every frame sent", fc["datagrams"] == h["frames_sent"] and fc["valid"] == fc["datagrams"],
             f"{fc['datagrams']} datagrams, {fc['valid']} valid, of {h['frames_sent']}", "exact")
     classified = answered + h["after_loss"] + h["duplicate"] + h["unknown"] + h["wrong_run"]
@@ -183,6 +234,25 @@ def main():
                f"{len(reps)}, RMS_q mean {min(x['rms_q_mean'] for x in reps if x.get('valid')):.4f}-{worst:.4f}, "
                f"ground contact in flight {sum(1 for x in reps if x.get('ground_contact_in_flight'))}")
     v.check("rt_sim repetitions flown", len(reps) >= rep_expected, len(reps), f">= {rep_expected}")
+    # Repetitions are new flights (re-armed FC, vehicle back on its pad):
+    # their metrics must not trend. A least-squares line through each
+    # metric against the repetition index; the trend fails when its slope
+    # is significant (|t| >= 3) and the drift it makes over the run exceeds
+    # 15 % of the metric's mean. Fewer than 4 valid repetitions: no check.
+    valid = [x for x in reps if x.get("valid")]
+    for key in ("rms_q_mean", "mu_mean"):
+        ys = [x[key] for x in valid]
+        n = len(ys)
+        if n < 4:
+            v.info(f"trend of per-repetition {key}", f"{n} valid repetitions: too few for a trend")
+            continue
+        slope, se, mean = trend(ys)
+        drift = slope * (n - 1)
+        t = slope / se if se > 0 else (0.0 if slope == 0 else math.inf)
+        ok = abs(t) < 3.0 or abs(drift) <= 0.15 * mean
+        v.check(f"trend of per-repetition {key}", ok,
+                f"slope {slope:+.2e}/rep (se {se:.1e}, t {t:+.1f}), drift {drift:+.2e} over {n} on mean {mean:.4f}",
+                "|t|<3 or <=15 %")
 
     # Resident memory flat after the warm-up. The process's own pages
     # (VmRSS less RssShmem: heap, stacks, code and data) must not grow; the

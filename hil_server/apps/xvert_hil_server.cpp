@@ -171,5 +171,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (r.lost_rows()) {
+    std::fprintf(stderr, "xvert_hil_server: latency-log rows were lost (%llu to a full queue, %llu to failed writes)\n",
+                 static_cast<unsigned long long>(r.log_dropped), static_cast<unsigned long long>(r.log_write_lost));
+    return 4;
+  }
   return 0;
 }

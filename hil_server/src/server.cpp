@@ -316,8 +316,14 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
         const int n = std::snprintf(row, sizeof row, "%u,%u,%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64
                                     ",%s,%d,%u,%d\n", r.run_id, r.seq, r.send_ns, r.rx_ns, r.rtt_ns, r.fc_ns,
                                     r.network_ns, cls, r.out_of_order ? 1 : 0, r.boot_id, r.kernel_timestamp ? 1 : 0);
-        if (n > 0 && log.Write(row, std::min(sizeof row - 1, static_cast<std::size_t>(n))))
+        if (n > 0 && log.Write(row, std::min(sizeof row - 1, static_cast<std::size_t>(n)))) {
           log_rows.fetch_add(1, std::memory_order_relaxed);
+        } else if (log.records_lost() == 1) {
+          // Said once, live (this thread writes the log stream itself); the
+          // report and the exit status say the rest.
+          std::fprintf(log_stream, "[hil] latency log: ROWS ARE BEING LOST: %s\n", log.last_error().c_str());
+          std::fflush(log_stream);
+        }
         log_rotations.store(log.rotations(), std::memory_order_relaxed);
       }
       if (finishing && !any) break;
@@ -632,6 +638,9 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   uplink_done.store(true, std::memory_order_release);
   logger.join();
   res.log_rotations = log.rotations();
+  res.log_write_lost = log.records_lost();
+  res.log_rows_on_disk = log.records_on_disk();
+  if (log.records_lost() > 0) res.log_write_error = log.last_error();
   log.Close();
   write_summary(true);
   if (summary_jsonl) std::fclose(summary_jsonl);
@@ -748,8 +757,10 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
                 r.wall_seconds > 0 ? 100.0 * r.cpu_seconds / r.wall_seconds : 0.0);
   os << b;
   if (!o.latency_log_path.empty())
-    os << "  latency log: " << o.latency_log_path << " (" << r.log_rows << " rows, " << r.log_dropped
-       << " dropped for a full queue, " << r.log_rotations << " rotations)\n";
+    os << "  latency log: " << o.latency_log_path << " (" << r.log_rows << " rows written, " << r.log_rows_on_disk
+       << " on disk, " << r.log_dropped << " dropped for a full queue, " << r.log_write_lost << " lost to failed writes"
+       << (r.log_write_error.empty() ? "" : " (" + r.log_write_error + ")") << ", " << r.log_rotations
+       << " rotations)" << (r.lost_rows() ? ": ROWS LOST" : "") << "\n";
   os << "  frames taken from DDS " << r.frames_taken << ", missed (gaps in the sequence) " << r.frames_missed << "\n";
   return os.str();
 }
@@ -777,6 +788,9 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"server_uplink_write\": " << LatencyJson(r.server_uplink_write)
      << ",\n  \"placement\": " << rt::JsonQuote(r.placement) << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
      << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped
+     << ",\n  \"log_write_lost\": " << r.log_write_lost << ",\n  \"log_rows_on_disk\": " << r.log_rows_on_disk
+     << ",\n  \"log_write_error\": " << rt::JsonQuote(r.log_write_error)
+     << ",\n  \"rows_lost\": " << (r.lost_rows() ? "true" : "false")
      << ",\n  \"log_rotations\": " << r.log_rotations << ",\n  \"log_lines\": " << r.log_lines
      << ",\n  \"log_lines_dropped\": " << r.log_lines_dropped << ",\n  \"frames_taken\": " << r.frames_taken
      << ",\n  \"frames_missed\": " << r.frames_missed << ",\n  \"summaries\": " << r.summaries

@@ -7,6 +7,10 @@
 // hold), lockstep (waits, with a timeout, for the command answering each
 // frame: deterministic). SIGINT/SIGTERM end the run cleanly: the report and
 // every log are written, nothing queued is lost.
+//
+// Exit status: 0; 2 bad input or set-up failure; 3 the failsafe stopped the
+// run (loop.failsafe stop); 4 rows were lost (ground truth dropped or not
+// written, summary lines not written: the report says which).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -225,6 +229,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "xvert_rt_sim: %s: cannot write the report\n", report_json.c_str());
       return 2;
     }
+  }
+  if (r.lost_rows()) {
+    std::fprintf(stderr, "xvert_rt_sim: rows were lost (ground truth: %llu dropped, %llu failed writes; "
+                 "summaries: %llu lines)\n", static_cast<unsigned long long>(r.stats.states_dropped),
+                 static_cast<unsigned long long>(r.truth_rows_lost),
+                 static_cast<unsigned long long>(r.summary_lines_lost));
+    return 4;
   }
   if (r.stats.stopped_by_failsafe) {
     std::fprintf(stderr, "xvert_rt_sim: the failsafe stopped the run (the command path went stale)\n");

@@ -19,7 +19,9 @@ const char* ToString(CommandReject r) {
 std::optional<CommandReject> CheckCommand(const CommandPod& c, const CommandExpectation& e) {
   if (!c.from_expected_writer) return CommandReject::kForeignWriter;
   if (c.source != CommandSource::kFc && c.source != CommandSource::kFailsafe) return CommandReject::kWrongSource;
-  if (c.run_id != e.run_id) return CommandReject::kWrongRun;
+  const bool previous_run = e.run_first_seq > 0 && c.run_id == e.previous_run_id &&
+                            c.frame_seq < static_cast<std::uint64_t>(e.run_first_seq);
+  if (c.run_id != e.run_id && !previous_run) return CommandReject::kWrongRun;
   if (e.last_sent_seq < 0 || c.frame_seq > static_cast<std::uint64_t>(e.last_sent_seq))
     return CommandReject::kFutureFrame;
   const float values[] = {c.delta_right_rad, c.delta_left_rad, c.tau_right, c.tau_left,

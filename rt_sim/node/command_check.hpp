@@ -8,7 +8,8 @@
 //   wrong_source    its source field does not fit the mode: HITL and
 //                   lockstep take COMMAND_FC and COMMAND_FAILSAFE (the
 //                   server's fallback), never COMMAND_SIL
-//   wrong_run       another run's (run_id)
+//   wrong_run       another run's (run_id), but for a late answer to the
+//                   previous run's frames (a soak's repetitions)
 //   future_frame    it answers a frame not yet sent (frame_seq)
 //   non_finite      a NaN or infinite value in any field
 //   out_of_range    an elevon beyond +-delta_max or a throttle outside
@@ -46,6 +47,12 @@ struct CommandExpectation {
   std::uint32_t run_id = 0;
   std::int64_t last_sent_seq = -1;  // -1: no frame sent yet
   float elevon_max_rad = 0.0f;
+  // A soak's repetitions are runs of their own (a new run id each, seqs
+  // carrying on): the answers to the previous run's last frames, arriving
+  // after the new run began, are consistent too. run_first_seq 0: no
+  // previous run.
+  std::uint32_t previous_run_id = 0;
+  std::int64_t run_first_seq = 0;
 };
 
 // nullopt: the command may go to the plant.

@@ -4,9 +4,11 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -163,7 +165,9 @@ void WriteTruthRow(rt::RotatingFile& f, const StatePod& s) {
                s.q[3], s.omega_rotor_radps[0], s.omega_rotor_radps[1], unsigned(s.contacts), s.applied_cmd_seq,
                s.command_age_steps, s.q_ref[0], s.q_ref[1], s.q_ref[2], s.q_ref[3], double(s.u_att[0]),
                double(s.u_att[1]), double(s.u_att[2]));
-  if (n > 0) (void)f.Write(row, std::min(sizeof row - 1, static_cast<size_t>(n)));
+  const bool ok = n > 0 && f.Write(row, std::min(sizeof row - 1, static_cast<size_t>(n)));
+  if (!ok && f.records_lost() == 1)  // said once, live; the report and the exit status say the rest
+    std::fprintf(stderr, "[rt_sim] ground-truth CSV: ROWS ARE BEING LOST: %s\n", f.last_error().c_str());
 }
 
 std::string SummaryJson(const SummaryPod& s);
@@ -247,8 +251,7 @@ struct SummaryWriter {
         if (c == '\n') c = ' ';
       }
       line += '\n';
-      std::fputs(line.c_str(), jsonl);
-      std::fflush(jsonl);
+      Put(line);
     }
     ++index;
     last_ns = now;
@@ -275,8 +278,19 @@ struct SummaryWriter {
        << ", " << m.rms_q[2] << "], \"rms_q_mean\": " << m.rms_q_mean << ", \"mu\": [" << m.mu[0] << ", " << m.mu[1]
        << ", " << m.mu[2] << "], \"mu_mean\": " << m.mu_mean
        << ", \"ground_contact_in_flight\": " << (touched ? "true" : "false") << "}\n";
-    std::fputs(os.str().c_str(), jsonl);
-    std::fflush(jsonl);
+    Put(os.str());
+  }
+
+  // One JSON line, flushed; a line that did not reach the kernel whole is
+  // counted lost (said once, live). A torn line is possible only on a
+  // failed flush; the project's readers skip a line that does not parse
+  // and count it.
+  std::uint64_t lines_lost = 0;
+  void Put(const std::string& line) {
+    const bool ok = std::fputs(line.c_str(), jsonl) >= 0 && std::fflush(jsonl) == 0;
+    if (ok) return;
+    if (++lines_lost == 1) std::fprintf(stderr, "[rt_sim] soak summaries: LINES ARE BEING LOST: %s\n", std::strerror(errno));
+    std::clearerr(jsonl);
   }
 };
 
@@ -601,11 +615,13 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       msg::SensorFrame f;
       msg::ActuatorCommand c;
       bool first = true;
+      std::uint32_t run = 0;
       while (!done.load(std::memory_order_acquire)) {
         if (!responder_reader->WaitTake(&f, milliseconds(20))) continue;
-        if (first) {
+        if (first || f.run_id() != run) {  // as a real FC: re-armed for each new run
           responder_fc.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, f.sonar_m());
           first = false;
+          run = f.run_id();
         }
         ctrl::Sensors z;
         z.acc_mps2 = {f.acc_mps2()[0], f.acc_mps2()[1], f.acc_mps2()[2]};
@@ -687,6 +703,11 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   truth_file.Close();
   if (summary.jsonl) std::fclose(summary.jsonl);
   res.truth_rotations = truth_file.rotations();
+  res.truth_rows_written = truth_file.records_written();
+  res.truth_rows_lost = truth_file.records_lost();
+  res.truth_rows_on_disk = truth_file.records_on_disk();
+  if (truth_file.records_lost() > 0) res.truth_write_error = truth_file.last_error();
+  res.summary_lines_lost = summary.lines_lost;
   res.commands_taken = commands_taken.load();
   res.commands_dds_stamped = commands_dds_stamped.load();
   res.command_writer_changes = command_writer_changes.load();
@@ -809,6 +830,12 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
                   rs.valid ? rs.mu_mean_sum / double(rs.valid) : 0.0, rs.mu_mean_worst, rs.ground_contact);
     os << b;
   }
+  if (!o.truth_csv_path.empty())
+    os << "  ground-truth CSV " << o.truth_csv_path << ": " << r.truth_rows_written << " rows written, "
+       << r.truth_rows_on_disk << " on disk, " << r.truth_rows_lost << " lost to failed writes"
+       << (r.truth_write_error.empty() ? "" : " (" + r.truth_write_error + ")") << ", " << r.truth_rotations
+       << " rotations" << (r.truth_rows_lost > 0 ? ": ROWS LOST" : "") << "\n";
+  if (r.summary_lines_lost > 0) os << "  soak summaries: " << r.summary_lines_lost << " lines LOST to failed writes\n";
   os << "  published: frames " << r.frames_published << ", ground truth " << r.states_published
      << "; commands taken " << r.commands_taken << " (" << r.commands_dds_stamped
      << " with DDS's reception stamp, the rest stamped when taken)";
@@ -867,7 +894,11 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"commands_taken\": " << r.commands_taken << ",\n  \"commands_dds_stamped\": " << r.commands_dds_stamped
      << ",\n  \"summaries\": " << r.summaries
      << ",\n  \"summary_every_s\": " << double(o.loop.summary_period_steps) / s.rate_hz
-     << ",\n  \"truth_rotations\": " << r.truth_rotations;
+     << ",\n  \"truth_rotations\": " << r.truth_rotations << ",\n  \"truth_rows_written\": " << r.truth_rows_written
+     << ",\n  \"truth_rows_lost\": " << r.truth_rows_lost << ",\n  \"truth_rows_on_disk\": " << r.truth_rows_on_disk
+     << ",\n  \"truth_write_error\": " << rt::JsonQuote(r.truth_write_error)
+     << ",\n  \"summary_lines_lost\": " << r.summary_lines_lost
+     << ",\n  \"rows_lost\": " << (r.lost_rows() ? "true" : "false");
   os << ",\n  \"dds\": {\"domain\": " << o.dds.domain_id << ", \"partition\": " << rt::JsonQuote(o.dds.partition)
      << ", \"qos_file\": " << rt::JsonQuote(o.dds.qos_file) << ", \"qos_profile\": \""
      << (o.loop.mode == Mode::kLockstep ? "lockstep (periodic, reliable)" : "periodic") << "\""

@@ -73,6 +73,14 @@ struct NodeResult {
   std::uint64_t command_writer_changes = 0;  // a restarted server's writer pinned in the dead one's place
   std::uint64_t summaries = 0;        // soak summary windows written
   std::uint64_t truth_rotations = 0;
+  std::uint64_t truth_rows_written = 0;
+  std::uint64_t truth_rows_lost = 0;     // failed or short writes (a full disk), undone: counted
+  std::uint64_t truth_rows_on_disk = 0;  // in the CSV and its rotated files still kept
+  std::string truth_write_error;         // the first failure's reason
+  std::uint64_t summary_lines_lost = 0;
+  // Rows lost on the way to the files (a full queue or a failed write):
+  // the run is not complete, and rt_sim's exit status says so.
+  bool lost_rows() const { return truth_rows_lost > 0 || summary_lines_lost > 0 || stats.states_dropped > 0; }
   RepetitionStats repetitions;        // repeating maneuver only
   rt::LatencyHistogram wakeup_hist;   // the whole run's wake-up latency, for plots
   bool interrupted = false;         // stopped by the stop flag (SIGINT/SIGTERM)

@@ -62,8 +62,17 @@ void RtLoop::Notify() {
   publish_signal_.notify_one();
 }
 
+std::uint32_t RtLoop::RunIdOf(std::int64_t k) const {
+  if (!sim_.repeats() || k <= 0) return cfg_.run_id;
+  return cfg_.run_id + static_cast<std::uint32_t>(k / sim_.repetition_steps());
+}
+
 bool RtLoop::AcceptCommand(const CommandPod& c) {
-  const CommandExpectation e{cfg_.run_id, last_sent_seq_, static_cast<float>(cfg_.sim.vehicle.elevon_max_rad)};
+  CommandExpectation e{RunIdOf(last_sent_seq_), last_sent_seq_, static_cast<float>(cfg_.sim.vehicle.elevon_max_rad)};
+  if (sim_.repeats() && last_sent_seq_ >= sim_.repetition_steps()) {
+    e.previous_run_id = e.run_id - 1u;
+    e.run_first_seq = last_sent_seq_ - last_sent_seq_ % sim_.repetition_steps();
+  }
   const std::optional<CommandReject> r = CheckCommand(c, e);
   if (!r) return true;
   ++counters_.commands_rejected[static_cast<std::size_t>(*r)];
@@ -78,7 +87,7 @@ void RtLoop::AddToTimeline(const CommandPod& c, double arrive_s) {
 void RtLoop::SenseAndPublish(std::int64_t anchor_ns) {
   const SensedStep& st = sim_.Sense();
   FramePod f;
-  f.run_id = cfg_.run_id;
+  f.run_id = RunIdOf(st.k);
   f.seq = static_cast<std::uint64_t>(st.k);
   f.sim_time_s = st.t_s;
   for (int i = 0; i < 3; ++i) {
@@ -103,11 +112,12 @@ void RtLoop::SenseAndPublish(std::int64_t anchor_ns) {
 
 void RtLoop::TakeSilCommand() {
   const SensedStep& st = *sensed_;
-  // As the real FC starts: from its first sonar reading (closed_loop.cpp).
-  if (st.k == 0) fc_.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, static_cast<float>(st.z.sonar_m));
+  // As the real FC starts: from its first sonar reading (closed_loop.cpp),
+  // and re-armed for each repetition of a soak.
+  if (st.k % sim_.repetition_steps() == 0 && (st.k == 0 || sim_.repeats())) fc_.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, static_cast<float>(st.z.sonar_m));
   const ctrl::FlightControllerOutput out = fc_.Step(st.z.ToFloat(), st.ReferenceFloat());
   CommandPod c;
-  c.run_id = cfg_.run_id;
+  c.run_id = RunIdOf(st.k);
   c.frame_seq = static_cast<std::uint64_t>(st.k);
   c.frame_send_mono_ns = frame_send_ns_;
   c.send_mono_ns = c.receive_mono_ns = rt::MonotonicNs();
@@ -229,7 +239,7 @@ void RtLoop::IntegratePeriod(std::int64_t now_ns) {
   // Ground truth after the period.
   StatePod s;
   const StateVector& x = sim_.state();
-  s.run_id = cfg_.run_id;
+  s.run_id = RunIdOf(k);
   s.seq = static_cast<std::uint64_t>(k);
   s.sim_time_s = sim_.time_s();
   for (int i = 0; i < 3; ++i) {
@@ -248,6 +258,7 @@ void RtLoop::IntegratePeriod(std::int64_t now_ns) {
   if (!states_.Push(s)) ++counters_.states_dropped;
 
   ++steps_;
+  counters_.run_id = RunIdOf(k);
   counters_.steps = static_cast<std::uint64_t>(steps_);
   counters_.sim_time_s = sim_.time_s();
 

@@ -136,6 +136,9 @@ class RtLoop {
   // [t_k, t_k+1) for the frame last sensed: pieces, plant, ground truth.
   void IntegratePeriod(std::int64_t now_ns);
   void AddToTimeline(const CommandPod& c, double arrive_s);
+  // The run id of frame k: Config::run_id, plus the repetition of a soak
+  // (each is a new flight; simulator.hpp, repeat_maneuver).
+  std::uint32_t RunIdOf(std::int64_t k) const;
   // CheckCommand (command_check.hpp), counting what it refuses.
   bool AcceptCommand(const CommandPod& c);
   void Notify();

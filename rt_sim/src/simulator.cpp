@@ -19,6 +19,7 @@ ctrl::Reference SensedStep::ReferenceFloat() const {
 
 Simulator::Simulator(const SimulatorSetup& s)
     : model_(s.vehicle),
+      initial_(RestingOnGround(s.vehicle)),
       sensors_(s.sensors, s.seed, s.noise),
       maneuver_(s.maneuver),
       dt_s_(s.dt_s),
@@ -27,9 +28,14 @@ Simulator::Simulator(const SimulatorSetup& s)
       n_(static_cast<std::int64_t>(std::floor(s.maneuver.end_time_s / s.dt_s + 1e-9)) + 1),
       rep_n_(std::max<std::int64_t>(1, std::llround(s.maneuver.end_time_s / s.dt_s))),
       repeat_(s.repeat_maneuver),
-      x_(RestingOnGround(s.vehicle)) {}
+      x_(initial_) {}
 
 const SensedStep& Simulator::Sense() {
+  if (repeat_ && k_ > 0 && k_ % rep_n_ == 0) {
+    // A new flight: back on the pad (simulator.hpp, repeat_maneuver).
+    x_ = initial_;
+    applied_ = PlantInput{};
+  }
   sensed_.k = k_;
   sensed_.t_s = time_s();
   model_.Derivative(x_, applied_, &sensed_.forces);

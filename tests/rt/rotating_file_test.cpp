@@ -1,7 +1,10 @@
 #include "xvert/rt/rotating_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <chrono>
 #include <cstdio>
@@ -142,6 +145,75 @@ TEST_F(RotatingFileTest, OpenFailsWithTheReason) {
   EXPECT_FALSE(f.Open(o, &err));
   EXPECT_NE(err.find("missing/log.csv"), std::string::npos) << err;
   EXPECT_FALSE(f.Write("x\n", 2));
+}
+
+// A full disk, as the kernel reports it to a writer: RLIMIT_FSIZE makes a
+// write past the limit fall short, then fail (EFBIG), as ENOSPC does.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    ::getrlimit(RLIMIT_FSIZE, &saved_);
+    old_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit r = saved_;
+    r.rlim_cur = bytes;
+    ::setrlimit(RLIMIT_FSIZE, &r);
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, old_handler_);
+  }
+
+ private:
+  rlimit saved_{};
+  void (*old_handler_)(int) = nullptr;
+};
+
+TEST_F(RotatingFileTest, AFullDiskLosesWholeRecordsCountedAndLeavesNoTornRow) {
+  RotatingFile f;
+  RotatingFile::Options o;
+  o.path = path_;
+  o.preamble = kPreamble;  // 16 bytes
+  std::string err;
+  ASSERT_TRUE(f.Open(o, &err)) << err;
+  int ok = 0, lost = 0;
+  {
+    // Room for the preamble and 10 rows of 9 bytes, and 4 bytes of an 11th.
+    FileSizeLimit limit(16 + 9 * 10 + 4);
+    for (int i = 0; i < 20; ++i) (f.Write(Row(i).data(), Row(i).size()) ? ok : lost)++;
+  }
+  EXPECT_EQ(ok, 10);
+  EXPECT_EQ(lost, 10);
+  EXPECT_EQ(f.records_written(), 10u);
+  EXPECT_EQ(f.records_lost(), 10u);
+  EXPECT_EQ(f.records_on_disk(), 10u);
+  EXPECT_NE(f.last_error().find("write failed"), std::string::npos) << f.last_error();
+  // Room again: writing resumes where the file ends, on a record boundary.
+  ASSERT_TRUE(f.Write(Row(20).data(), Row(20).size()));
+  f.Close();
+  const std::vector<std::string> lines = Lines(path_);
+  ASSERT_EQ(lines.size(), 2u + 11u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(lines[static_cast<size_t>(2 + i)] + "\n", Row(i));
+  EXPECT_EQ(lines.back() + "\n", Row(20));
+  EXPECT_EQ(fs::file_size(path_), 16u + 9u * 11u);
+}
+
+TEST_F(RotatingFileTest, RecordsOnDiskLeaveOutTheFilesRotationDeleted) {
+  RotatingFile f;
+  RotatingFile::Options o;
+  o.path = path_;
+  o.max_bytes = 16 + 9 * 10;
+  o.keep = 2;
+  o.preamble = kPreamble;
+  std::string err;
+  ASSERT_TRUE(f.Open(o, &err)) << err;
+  for (int i = 0; i < 45; ++i) ASSERT_TRUE(f.Write(Row(i).data(), Row(i).size()));
+  // Files of 10, 10, 10, 10, 5 rows: the current one and two rotated kept.
+  EXPECT_EQ(f.records_written(), 45u);
+  EXPECT_EQ(f.records_on_disk(), 25u);
+  f.Close();
+  std::size_t rows = 0;
+  for (int i = 0; i <= 2; ++i) rows += Lines(RotatingFile::RotatedName(path_, i)).size() - 2;
+  EXPECT_EQ(rows, 25u);
 }
 
 TEST(ProcessMemory, SeesMemoryTouched) {

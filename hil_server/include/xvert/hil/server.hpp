@@ -112,6 +112,12 @@ struct ServerResult {
   std::uint64_t log_rows = 0;
   std::uint64_t log_dropped = 0;      // latency-log rows lost to a full queue (a stalled disk)
   std::uint64_t log_rotations = 0;
+  std::uint64_t log_write_lost = 0;   // latency-log rows whose write failed (a full disk): counted, undone
+  std::uint64_t log_rows_on_disk = 0; // rows in the log and its rotated files still kept
+  std::string log_write_error;        // the first write failure's reason
+  // Rows lost anywhere between the link and the files (full queue, failed
+  // write): the run is then not complete, and the server's exit status says so.
+  bool lost_rows() const { return log_dropped > 0 || log_write_lost > 0; }
   std::uint64_t frames_taken = 0;     // SensorFrames taken from DDS
   std::uint64_t frames_missed = 0;    // SensorFrames never taken: gaps in a run's seq (best-effort DDS hop)
   std::uint64_t summaries = 0;        // soak summary windows written

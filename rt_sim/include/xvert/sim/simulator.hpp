@@ -38,7 +38,14 @@ struct SimulatorSetup {
   double max_substep_s = 0.0025;  // plant RK4 sub-step bound
   // Soak runs: the reference starts the maneuver again every end_time_s
   // (t_ref = t mod end_time_s), so that hours are flown as back-to-back
-  // repetitions of it; the plant carries on (it has landed by then).
+  // repetitions of it. Each repetition is a new flight: the plant is put
+  // back where the first one started, resting on its tail at the origin
+  // with the same heading (as an operator puts the vehicle back on its pad
+  // between flights), and the flight controller is re-armed (the node gives
+  // each repetition a new run id). Otherwise the heading the estimator
+  // cannot observe (no magnetometer) drifts from one flight to the next and
+  // so does the tracking. The sensors' noise carries on: every flight has
+  // its own.
   bool repeat_maneuver = false;
 };
 
@@ -77,6 +84,8 @@ class Simulator {
   // Steps per repetition when the maneuver repeats (end_time_s / dt_s).
   std::int64_t repetition_steps() const { return rep_n_; }
   bool repeats() const { return repeat_; }
+  // The repetition that step k belongs to (0 when the maneuver does not repeat).
+  std::int64_t repetition() const { return repeat_ ? k_ / rep_n_ : 0; }
   double dt_s() const { return dt_s_; }
   const StateVector& state() const { return x_; }
   const PlantInput& applied() const { return applied_; }
@@ -85,6 +94,7 @@ class Simulator {
 
  private:
   VehicleModel model_;
+  StateVector initial_;
   SensorModel sensors_;
   Maneuver maneuver_;
   double dt_s_;
