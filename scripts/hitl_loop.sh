@@ -22,6 +22,7 @@
 #                                 (root and the vcan module; else exit 77 with the reason)
 #     --can-fd                    CAN FD frames (2 per message) instead of classic 8-byte frames
 #     --partition P               the run's DDS partition (default: one of its own, hitl_PID_RANDOM)
+#     --wait-readers N            rt_sim waits for N frame readers, the server's among them (1)
 #     --out DIR                   (out/hitl)   --quiet   --build DIR (build: where the binaries are)
 # Prints the simulator's report, the server's latency report, the end-to-end
 # breakdown of a frame's loop and the tracking metrics; JSON and the latency
@@ -31,7 +32,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
 CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0 FC_CPU=-1 FC_FIFO=0 SERVER_FIFO=0
-TRANSPORT=udp CAN_FD=0 PART=""
+TRANSPORT=udp CAN_FD=0 PART="" WAIT_READERS=1
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -55,6 +56,7 @@ while [ $# -gt 0 ]; do
     --can-fd) CAN_FD=1; shift ;;
     --out) OUT=$2; shift 2 ;;
     --partition) PART=$2; shift 2 ;;
+    --wait-readers) WAIT_READERS=$2; shift 2 ;;
     --build) BUILD=$2; shift 2 ;;
     --quiet) QUIET=1; shift ;;
     --) shift; EXTRA=("$@"); break ;;
@@ -156,7 +158,7 @@ sleep 0.5
 
 # 4. The simulator, in the foreground.
 SIM_ARGS=(--mode "$MODE" --controller "$CONTROLLER" --gains "$GAINS" --seed "$SEED" --partition "$PART"
-  --wait-readers 1 --report-json "$OUT/rt_sim.json" --truth-csv "$OUT/truth.csv")
+  --wait-readers "$WAIT_READERS" --report-json "$OUT/rt_sim.json" --truth-csv "$OUT/truth.csv")
 [ "$DURATION" != 0 ] && SIM_ARGS+=(--duration "$DURATION")
 [ "$MODE" = lockstep ] && SIM_ARGS+=(--lockstep-timeout-ms 1000)
 [ "$QUIET" -eq 1 ] && SIM_ARGS+=(--quiet)

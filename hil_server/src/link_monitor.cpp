@@ -27,7 +27,7 @@ void LinkMonitor::Retire(Slot& s) {
 void LinkMonitor::OnSent(std::uint32_t seq, std::int64_t send_ns) {
   if (!have_sent_) {
     have_sent_ = true;
-    expire_cursor_ = seq;
+    expire_cursor_ = overdue_cursor_ = seq;
   } else if (static_cast<std::uint32_t>(seq - expire_cursor_) >= kWindow) {
     // A gap of more than a window: every frame still outstanding before the
     // new window can no longer be answered. Declare them lost now, then move
@@ -40,6 +40,7 @@ void LinkMonitor::OnSent(std::uint32_t seq, std::int64_t send_ns) {
       }
     }
     expire_cursor_ = seq - static_cast<std::uint32_t>(kWindow - 1);
+    if (static_cast<std::uint32_t>(seq - overdue_cursor_) >= kWindow) overdue_cursor_ = expire_cursor_;
   }
   next_seq_ = seq + 1;
   Slot& s = SlotOf(seq);

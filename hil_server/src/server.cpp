@@ -206,14 +206,28 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   // sequence (frames rt_sim published that never arrived: the periodic
   // streams are best effort). Downlink thread only, but for the counters.
   std::atomic<std::uint64_t> frames_taken{0}, frames_missed{0};
+  std::atomic<std::int64_t> joined_at_seq{-1};
   std::uint32_t taken_run = 0;
   std::uint64_t taken_next = 0;
   bool taken_any = false;
   auto count_taken = [&](std::uint32_t rid, std::uint64_t seq) {
     frames_taken.fetch_add(1, std::memory_order_relaxed);
     const bool new_run = !taken_any || rid != taken_run;
-    if (new_run ? seq > 0 : seq > taken_next)
-      frames_missed.fetch_add(new_run ? seq : seq - taken_next, std::memory_order_relaxed);
+    // Frames this server should have taken and did not. The first frame it
+    // ever takes may be in the middle of a run (a restarted server joins
+    // the simulator's run where it is): the frames before it were not its
+    // own, and the report says where it joined. A soak's next repetition is
+    // the next run id with the seqs carrying on: a gap across the boundary
+    // is missed frames. Any other new run counts from its seq 0.
+    std::uint64_t missed = 0;
+    if (!taken_any) {
+      if (seq > 0) joined_at_seq.store(static_cast<std::int64_t>(seq), std::memory_order_relaxed);
+    } else if (new_run) {
+      missed = rid == taken_run + 1u && seq >= taken_next ? seq - taken_next : seq;
+    } else if (seq > taken_next) {
+      missed = seq - taken_next;
+    }
+    if (missed > 0) frames_missed.fetch_add(missed, std::memory_order_relaxed);
     if (new_run || seq >= taken_next) {
       taken_run = rid;
       taken_next = seq + 1;
@@ -536,6 +550,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     {
       const std::int64_t now = rt::MonotonicNs();
       std::int64_t wake = std::min(now + max_wait_ns, monitor->NextExpiryNs());
+      if (o.policy != MissingPolicy::kHold) wake = std::min(wake, monitor->NextOverdueNs());
       if (have_run) wake = std::min(wake, next_stats);
       if (summary_period_ns > 0) wake = std::min(wake, next_summary);
       transport->WaitReadable(std::max<std::int64_t>(0, wake - now));
@@ -613,12 +628,18 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
                  note.wire_len, note.source, note.expected);
     }
     const std::int64_t now = rt::MonotonicNs();
-    monitor->Expire(now, [&](std::uint32_t seq) {
-      if (!log_q->Push({run_id, seq, 0, 0, 0, 0, 0, monitor->boot_id(), kLostClass, false, false})) ++res.log_dropped;
+    // The missing-reply policy acts when a reply is due late (one period:
+    // the simulator's next period has begun without the command), not when
+    // the frame is declared lost. Its fallback is open loop: a fixed
+    // throttle (hover) or none (cut), elevons centred.
+    monitor->Overdue(now, [&](std::uint32_t seq) {
       if (o.policy == MissingPolicy::kHold) return;
       ++res.failsafe_commands;
       const float tau = o.policy == MissingPolicy::kHover ? o.hover_tau : 0.0f;
       publish_command(run_id, seq, msg::COMMAND_FAILSAFE, 0.0f, 0.0f, tau, tau);
+    });
+    monitor->Expire(now, [&](std::uint32_t seq) {
+      if (!log_q->Push({run_id, seq, 0, 0, 0, 0, 0, monitor->boot_id(), kLostClass, false, false})) ++res.log_dropped;
     });
     if (now >= next_stats) {
       next_stats = now + stats_period_ns;  // after a stall, no burst of catch-up publishes
@@ -676,6 +697,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   res.log_rows = log_rows.load();
   res.frames_taken = frames_taken.load();
   res.frames_missed = frames_missed.load();
+  res.joined_at_seq = joined_at_seq.load();
   res.sensors_clamped = sensors_clamped;
   res.wall_seconds = double(rt::MonotonicNs() - t_start) * 1e-9;
   res.cpu_seconds = CpuSeconds() - cpu_start;
@@ -761,7 +783,9 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
        << " on disk, " << r.log_dropped << " dropped for a full queue, " << r.log_write_lost << " lost to failed writes"
        << (r.log_write_error.empty() ? "" : " (" + r.log_write_error + ")") << ", " << r.log_rotations
        << " rotations)" << (r.lost_rows() ? ": ROWS LOST" : "") << "\n";
-  os << "  frames taken from DDS " << r.frames_taken << ", missed (gaps in the sequence) " << r.frames_missed << "\n";
+  os << "  frames taken from DDS " << r.frames_taken << ", missed (gaps in the sequence) " << r.frames_missed;
+  if (r.joined_at_seq > 0) os << "; joined the simulator's run at frame " << r.joined_at_seq << " (the frames before were not this server's)";
+  os << "\n";
   return os.str();
 }
 
@@ -793,7 +817,7 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"rows_lost\": " << (r.lost_rows() ? "true" : "false")
      << ",\n  \"log_rotations\": " << r.log_rotations << ",\n  \"log_lines\": " << r.log_lines
      << ",\n  \"log_lines_dropped\": " << r.log_lines_dropped << ",\n  \"frames_taken\": " << r.frames_taken
-     << ",\n  \"frames_missed\": " << r.frames_missed << ",\n  \"summaries\": " << r.summaries
+     << ",\n  \"frames_missed\": " << r.frames_missed << ",\n  \"joined_at_seq\": " << r.joined_at_seq << ",\n  \"summaries\": " << r.summaries
      << ",\n  \"summary_every_s\": " << o.summary_every_s;
   if (r.transport == FcTransport::kCan) os << ",\n  \"can\": " << CanLinkStatsJson(r.can);
   os << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";

@@ -31,6 +31,12 @@ using std::chrono::milliseconds;
 // its place, after this many periods without a command from it.
 constexpr std::int64_t kPinnedServerSilentPeriods = 4;
 
+// The command reader keeps this many samples, not the profile's 1 (or
+// lockstep's 8): commands that arrive together (a stranger's beside the
+// server's, or a burst after a stall) must all reach the check, so that a
+// refused writer cannot push the server's command out of the history.
+constexpr int kCommandReaderDepth = 64;
+
 // Until `until`: a participant of the server role that reads frames and
 // writes commands in this partition.
 bool WaitForServer(const dds::Participant& p, std::chrono::steady_clock::time_point until) {
@@ -392,7 +398,8 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       state_writer ? participant->MakeWriter<msg::LoopStats>(msg::topic::kLoopStats, dds::Qos::kStats, &err) : nullptr;
   auto command_reader =
       stats_writer
-          ? participant->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err)
+          ? participant->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err,
+                                                          kCommandReaderDepth)
           : nullptr;
   if (!command_reader) {
     res.error = "DDS endpoints: " + err;

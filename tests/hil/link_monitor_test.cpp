@@ -41,6 +41,26 @@ TEST(LinkMonitor, InOrderRepliesAreOnTimeWithTheirTimes) {
   EXPECT_DOUBLE_EQ(m.jitter_ns(), 0.0);
 }
 
+TEST(LinkMonitor, OverdueNamesEachUnansweredFrameOnceAtItsLateDeadline) {
+  LinkMonitor m({5 * kMs, 100 * kMs});
+  for (std::uint32_t k = 0; k < 4; ++k) m.OnSent(k, static_cast<std::int64_t>(k) * 5 * kMs);  // 200 Hz
+  m.OnReply(Reply(0), 1 * kMs);  // answered in time: never overdue
+  std::vector<std::uint32_t> overdue;
+  auto collect = [&](std::uint32_t s) { overdue.push_back(s); };
+  EXPECT_EQ(m.NextOverdueNs(), 5 * kMs);  // frame 0's deadline: answered, but the cursor looks there first
+  EXPECT_EQ(m.Overdue(10 * kMs - 1, collect), 0);
+  EXPECT_EQ(m.Overdue(10 * kMs, collect), 1);  // frame 1, sent at 5 ms, unanswered at 10 ms
+  EXPECT_EQ(m.NextOverdueNs(), 15 * kMs);
+  EXPECT_EQ(m.Overdue(10 * kMs, collect), 0);  // once only
+  m.OnReply(Reply(2), 12 * kMs);
+  EXPECT_EQ(m.Overdue(30 * kMs, collect), 1);  // frame 3; 2 was answered
+  EXPECT_EQ(overdue, (std::vector<std::uint32_t>{1, 3}));
+  EXPECT_EQ(m.NextOverdueNs(), INT64_MAX);
+  // The classification is the loss threshold's: frame 1 answered at 20 ms is late, not lost.
+  EXPECT_EQ(m.OnReply(Reply(1), 20 * kMs).cls, ReplyClass::kLate);
+  EXPECT_EQ(m.counters().lost, 0u);
+}
+
 TEST(LinkMonitor, LateLostDuplicateOutOfOrderUnknownAndAfterLoss) {
   LinkMonitor m({5 * kMs, 100 * kMs});
   for (std::uint32_t k = 0; k < 5; ++k) m.OnSent(k, 0);

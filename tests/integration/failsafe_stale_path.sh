@@ -29,9 +29,11 @@ GAINS="$SRC/config/gains/hitl.yaml"
 "$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port $((BASE + 1)) --server 127.0.0.1 --controller INDI \
   --gains "$GAINS" --quiet >"$OUT/fc.txt" 2>&1 &
 PIDS+=($!)
+N=0
 server() {
+  N=$((N + 1))
   "$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$((BASE + 1))" --bind "127.0.0.1:$BASE" --partition "$PART" \
-    --quiet >>"$OUT/server.txt" 2>&1 &
+    --report-json "$OUT/server$N.json" --quiet >>"$OUT/server.txt" 2>&1 &
   SERVER=$!
   PIDS+=("$SERVER")
 }
@@ -51,6 +53,9 @@ sleep 3
 server
 wait "$SIM"
 rc=$?
+sleep 0.3
+kill -INT "$SERVER"
+wait "$SERVER"
 cat "$OUT/rt_sim.txt"
 grep -E 'STALE|back|REFUSED' "$OUT/rt_sim.err" | head -20
 [ "$rc" -eq 0 ] || fail "rt_sim exited $rc"
@@ -71,4 +76,15 @@ echo "stale events $events, longest $longest ms, stale periods $periods, server 
 grep -q 'COMMAND PATH STALE' "$OUT/rt_sim.err" || fail "no live stale message"
 grep -q 'command path back' "$OUT/rt_sim.err" || fail "no live message when the path came back"
 [ "$(field "$R" '["failsafe"]["action"]')" = hover ] || fail "the failsafe's action is not in the report"
+# The restarted server joined the run where it was: no frame before it is
+# counted missed (a gap of the old server's is not the new one's); the gap
+# itself is rt_sim's stale periods above.
+joined=$(field "$OUT/server2.json" '["joined_at_seq"]')
+missed2=$(field "$OUT/server2.json" '["frames_missed"]')
+echo "restarted server: joined at frame $joined, missed $missed2"
+[ "$joined" -ge 2000 ] || fail "the restarted server should have joined at about frame 2600, not $joined"
+# (Counting from seq 0 it would say at least $joined; what it does count
+# are the best-effort hop's own gaps while it ran, which load can make
+# hundreds on this machine.)
+[ "$missed2" -lt $((joined / 2)) ] || fail "the restarted server counts $missed2 frames missed"
 echo "PASS: both server outages found stale, timed (longest $longest ms) and survived by the loop"

@@ -28,13 +28,14 @@ fail() { echo "FAIL: $*"; exit 1; }
 INTRUDER="$BUILD/tests/xvert_test_intruder"
 field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
 
-loop() {  # out-dir partition
+loop() {  # out-dir partition frame-readers
   bash "$SRC/scripts/hitl_loop.sh" --build "$BUILD" --mode lockstep --controller INDI --duration 8 --seed 3 \
-    --partition "$2" --out "$OUT/$1" --quiet >"$OUT/$1.txt" 2>&1 || { cat "$OUT/$1.txt"; fail "the $1 loop failed"; }
+    --partition "$2" --wait-readers "$3" --out "$OUT/$1" --quiet >"$OUT/$1.txt" 2>&1 ||
+    { cat "$OUT/$1.txt"; fail "the $1 loop failed"; }
 }
 written() { sed -n 's/^frames \([0-9]*\) written \([0-9]*\)$/\2/p' "$1"; }
 
-loop alone "it_stranger_alone_$$"
+loop alone "it_stranger_alone_$$" 1
 rows=$(($(wc -l <"$OUT/alone/truth.csv") - 1))
 [ "$rows" -eq 1600 ] || fail "expected 1600 steps of ground truth alone, got $rows"
 
@@ -55,8 +56,8 @@ if [ "$(id -u)" -eq 0 ] && ip netns add "xvst$$" 2>/dev/null; then
 else
   echo "NOTE: not root or no network namespaces: the stranger from another namespace is left out"
 fi
-sleep 2  # the strangers are discovered
-loop attacked "$PART"
+# rt_sim starts once the server and every stranger read its frames.
+loop attacked "$PART" $((1 + ${#INTRUDERS[@]}))
 for p in "${INTRUDERS[@]}"; do kill -INT "$p" 2>/dev/null; done
 wait 2>/dev/null
 INTRUDERS=()
@@ -73,17 +74,20 @@ done
 R="$OUT/attacked/rt_sim.json"
 refused=$(field "$R" '["commands_refused"]["foreign_writer"]')
 others=$(field "$R" '["commands_refused"]["total"] - d["commands_refused"]["foreign_writer"]')
-echo "rt_sim refused $refused commands as foreign_writer (the strangers wrote $total); other reasons $others"
+received=$(field "$R" '["commands_received"]')
+echo "rt_sim's loop received $received commands, refused $refused as foreign_writer (the strangers wrote $total); other reasons $others"
 grep 'commands refused' "$OUT/attacked/rt_sim.txt"
 [ "$others" -eq 0 ] || fail "commands of the real server were refused"
-# Every stranger's command that reached rt_sim's loop was refused. Not all
-# of them reach it: its command reader keeps the last 8 samples, and four
-# writers answering each frame in bursts can overwrite some before they are
-# taken (they never reach the plant either); those answering the last
-# frames arrive after the loop ended. So at least 90 %, at most all.
-[ "$refused" -le "$total" ] || fail "refused $refused > written $total"
-[ $((refused * 10)) -ge $((total * 9)) ] || fail "refused $refused, but the strangers wrote $total"
 [ "$(field "$R" '["lockstep_timeouts"]')" -eq 0 ] || fail "lockstep timeouts with the strangers"
+# Exactly: every command the loop received was the server's answer to one
+# of the 1600 frames (no timeout: each one came) or refused. Not every
+# stranger's command reaches the loop (rt_sim's reliable command reader
+# keeps the last 8 samples: four writers answering each frame in bursts
+# overwrite some before they are taken, and those answering the last frames
+# arrive after the loop ended), so the strangers' written count only bounds
+# the refusals from above.
+[ $((received - refused)) -eq "$rows" ] || fail "received $received - refused $refused != the server's $rows answers"
+[ "$refused" -gt 0 ] && [ "$refused" -le "$total" ] || fail "refused $refused of the strangers' $total"
 cmp -s "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" ||
   { diff "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" | head -4; fail "the strangers changed the flight"; }
 grep -qi nan "$OUT/attacked/truth.csv" && fail "NaN in the ground truth"

@@ -96,6 +96,18 @@ class LinkMonitor {
   template <typename F>
   int Expire(std::int64_t now_ns, F&& on_lost);
 
+  // Calls on_overdue(seq) once for every frame still unanswered
+  // late_after_ns after its send: the moment the simulator's next period
+  // has begun without its command, which is when a missing-reply policy
+  // must act (not at the loss threshold, 20 periods later). It changes no
+  // classification: a reply that comes later is still late (or the frame
+  // lost). Returns how many.
+  template <typename F>
+  int Overdue(std::int64_t now_ns, F&& on_overdue);
+  // The earliest time at which Overdue has a frame sent so far to report
+  // (INT64_MAX: none).
+  std::int64_t NextOverdueNs() const;
+
   // The earliest time at which Expire can declare a frame sent so far lost
   // (INT64_MAX: none is outstanding), so that a caller can sleep until then:
   // in the future right after an Expire(now), <= now when Expire has work.
@@ -126,6 +138,7 @@ class LinkMonitor {
   // from a cursor: O(1) per frame.
   bool have_sent_ = false;
   std::uint32_t expire_cursor_ = 0;  // oldest frame not yet past expiry
+  std::uint32_t overdue_cursor_ = 0; // oldest frame not yet past late_after_ns
   std::uint32_t next_seq_ = 0;       // one past the newest frame sent
   bool have_transit_ = false;
   std::int64_t last_transit_ns_ = 0;
@@ -145,6 +158,28 @@ inline std::int64_t LinkMonitor::NextExpiryNs() const {
 
 // Sequence arithmetic modulo 2^32: true when a is before b.
 constexpr bool SeqBefore(std::uint32_t a, std::uint32_t b) { return static_cast<std::int32_t>(a - b) < 0; }
+
+inline std::int64_t LinkMonitor::NextOverdueNs() const {
+  if (!have_sent_ || overdue_cursor_ == next_seq_) return INT64_MAX;
+  const Slot& s = ring_[overdue_cursor_ % kWindow];
+  if (s.seq != overdue_cursor_ || s.state == State::kFree) return INT64_MIN;
+  return s.send_ns + cfg_.late_after_ns;
+}
+
+template <typename F>
+int LinkMonitor::Overdue(std::int64_t now_ns, F&& on_overdue) {
+  int n = 0;
+  while (have_sent_ && overdue_cursor_ != next_seq_) {
+    const Slot& s = SlotOf(overdue_cursor_);
+    if (s.seq == overdue_cursor_ && s.state != State::kFree && now_ns - s.send_ns < cfg_.late_after_ns) break;
+    if (s.seq == overdue_cursor_ && s.state == State::kOutstanding) {
+      on_overdue(s.seq);
+      ++n;
+    }
+    ++overdue_cursor_;
+  }
+  return n;
+}
 
 template <typename F>
 int LinkMonitor::Expire(std::int64_t now_ns, F&& on_lost) {

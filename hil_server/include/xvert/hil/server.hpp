@@ -112,6 +112,7 @@ struct ServerResult {
   std::uint64_t log_rows = 0;
   std::uint64_t log_dropped = 0;      // latency-log rows lost to a full queue (a stalled disk)
   std::uint64_t log_rotations = 0;
+  std::int64_t joined_at_seq = -1;     // the first frame taken was this one of a run in progress (-1: none)
   std::uint64_t log_write_lost = 0;   // latency-log rows whose write failed (a full disk): counted, undone
   std::uint64_t log_rows_on_disk = 0; // rows in the log and its rotated files still kept
   std::string log_write_error;        // the first write failure's reason

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The server's missing-reply policy acts at the frame whose reply is due
+# late, not at the loss threshold: a real-time HITL loop with --policy hover
+# whose FC emulator is stopped (SIGSTOP) for 1 s. From the first frame
+# without a reply, the server sends its fallback (COMMAND_FAILSAFE) one
+# period after each frame, so that rt_sim gets a new command every period:
+# its command path never goes stale for long: the longest episode stays
+# under 90 ms (at the loss threshold it would last 100 ms and more; a noisy
+# machine's own stalls stay below), and about one fallback per frame of the
+# stop is sent (at least 150 of its 200, at most 230).
+set -uo pipefail
+BUILD=$1
+SRC=$2
+OUT=$(mktemp -d)
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null; kill -INT "$p" 2>/dev/null; done
+  wait 2>/dev/null
+  rm -rf "$OUT"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+PART="it_policy_$$_$RANDOM"
+BASE=$((44000 + 3 * ($$ % 300)))
+GAINS="$SRC/config/gains/hitl.yaml"
+"$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port $((BASE + 1)) --server 127.0.0.1 --controller INDI \
+  --gains "$GAINS" --quiet >"$OUT/fc.txt" 2>&1 &
+FC=$!
+PIDS+=("$FC")
+"$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$((BASE + 1))" --bind "127.0.0.1:$BASE" --partition "$PART" \
+  --policy hover --report-json "$OUT/hil_server.json" --quiet >"$OUT/hil_server.txt" 2>&1 &
+SERVER=$!
+PIDS+=("$SERVER")
+"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$GAINS" --duration 8 --partition "$PART" \
+  --wait-readers 1 --quiet --report-json "$OUT/rt_sim.json" >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err" &
+SIM=$!
+sleep 4
+kill -STOP "$FC"
+sleep 1
+kill -CONT "$FC"
+wait "$SIM"
+rc=$?
+sleep 0.3
+kill -INT "$SERVER"
+wait "$SERVER"
+[ "$rc" -eq 0 ] || { cat "$OUT/rt_sim.err" | tail; fail "rt_sim exited $rc"; }
+H="$OUT/hil_server.json" R="$OUT/rt_sim.json"
+fs=$(field "$H" '["failsafe_commands"]')
+longest=$(field "$R" '["failsafe"]["longest_ms"]')
+echo "server fallbacks $fs; rt_sim stale events $(field "$R" '["failsafe"]["stale_events"]'), longest $longest ms"
+[ "$fs" -ge 150 ] || fail "only $fs fallback commands for a 1 s stop of the FC (200 frames)"
+[ "$fs" -le 230 ] || fail "$fs fallback commands: more than the frames of the stop"
+/usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 90 else 1)" "$longest" ||
+  fail "the command path was stale for $longest ms: the fallback came at the loss threshold, not a period late"
+echo "PASS: the fallback follows each unanswered frame a period later"
