@@ -1,6 +1,6 @@
 # Benchmark maneuver for vertical flight, paper 4.2 and Figure 6; metrics
 # window of 4.4. Read by xvert::sim::LoadManeuver
-# (rt_sim/include/xvert/sim/config_io.hpp); the fields are those of
+# (rt_sim/config/include/xvert/sim/config_io.hpp); the fields are those of
 # xvert::sim::ManeuverParams (rt_sim/include/xvert/sim/maneuver.hpp), and
 # these are its defaults. Strict: every key is required.
 

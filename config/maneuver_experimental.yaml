@@ -2,7 +2,7 @@
 # q_2 references only (-10 deg about body y for 2 s, 0 for 2 s, +10 deg for
 # 2 s), metrics over a 10 s window from 2 s before to 2 s after the 6 s of
 # references, 5.5. Read by xvert::sim::LoadManeuver
-# (rt_sim/include/xvert/sim/config_io.hpp); fields of
+# (rt_sim/config/include/xvert/sim/config_io.hpp); fields of
 # xvert::sim::ManeuverParams. Strict: every key is required. The times the
 # paper does not give (take-off, stage start, landing, end) are our choice.
 

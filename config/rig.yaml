@@ -1,5 +1,5 @@
 # One HITL rig: where its processes meet over DDS and how the simulator's
-# real-time loop runs. Read by xvert::sim::LoadRig (config_io.hpp); strict.
+# real-time loop runs. Read by xvert::rig::LoadRig (idl/rig/include/xvert/rig/rig_config.hpp); strict.
 name: loopback
 
 dds:

@@ -1,6 +1,6 @@
 # X-Vert tail-sitter: vehicle and sensor parameters of Athayde, Moutinho and
 # Azinheira, Robotics 2024, 13, 51, Appendix A (Tables A1-A5). Read by
-# xvert::sim::LoadVehicle / LoadSensors (rt_sim/include/xvert/sim/config_io.hpp).
+# xvert::sim::LoadVehicle / LoadSensors (rt_sim/config/include/xvert/sim/config_io.hpp).
 #
 # Strict: every key below is required and no other key is accepted. SI units;
 # vectors in body axes (x out of the nose, y right wing, z belly) from the CG.

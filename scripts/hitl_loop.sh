@@ -13,6 +13,8 @@
 #     --policy hold|hover|cut     (hold)       --lost-ms MS (100: a frame unanswered this long is lost)
 #     --reboot-after N (FC reboots every N replies)   --reboot-downtime-ms D (deaf while booting)
 #     --fc-proc-delay-us D        --fc-proc-jitter-us J    (mimic the Cortex-M0+ and the W5500)
+#     --fc-m0-time TABLE          each reply waits the modelled Cortex-M0+ time of its own step
+#                                 (scripts/firmware_cycles.sh: build/firmware_cycles/m0_time_<controller>.csv)
 #     --fc-cpu C                  pin the emulated FC to CPU C (default: not pinned)
 #     --fc-fifo P                 the emulated FC's loop SCHED_FIFO at priority P (default 0: SCHED_OTHER)
 #     --server-fifo P             the server's downlink and uplink threads SCHED_FIFO at P (default 0)
@@ -32,7 +34,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
 CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0 FC_CPU=-1 FC_FIFO=0 SERVER_FIFO=0
-TRANSPORT=udp CAN_FD=0 PART="" WAIT_READERS=1
+TRANSPORT=udp CAN_FD=0 PART="" WAIT_READERS=1 M0_TIME=""
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -47,6 +49,7 @@ while [ $# -gt 0 ]; do
     --reboot-downtime-ms) REBOOT_DOWN=$2; shift 2 ;;
     --fc-proc-delay-us) PROC_DELAY=$2; shift 2 ;;
     --fc-proc-jitter-us) PROC_JITTER=$2; shift 2 ;;
+    --fc-m0-time) M0_TIME=$2; shift 2 ;;
     --fc-cpu) FC_CPU=$2; shift 2 ;;
     --fc-fifo) FC_FIFO=$2; shift 2 ;;
     --server-fifo) SERVER_FIFO=$2; shift 2 ;;
@@ -129,6 +132,7 @@ if [ "$TRANSPORT" = can ]; then
 fi
 
 # 1. The flight controller (emulated).
+[ -n "$M0_TIME" ] && FC_LINK+=(--m0-time "$M0_TIME")
 "${FC_RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" "${FC_LINK[@]}" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
   --controller "$CONTROLLER" --gains "$GAINS" --proc-delay-us "$PROC_DELAY" --proc-jitter-us "$PROC_JITTER" \
   --seed "$SEED" --reboot-after "$REBOOT" --reboot-downtime-ms "$REBOOT_DOWN" --cpu "$FC_CPU" --fifo "$FC_FIFO" --quiet --stats-json "$OUT/fc_emulator.json" \

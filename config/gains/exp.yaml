@@ -1,6 +1,6 @@
 # Gain preset "exp": flight tests, paper 5.4: estimators and altitude law
 # (64), attitude controllers re-tuned for 100 Hz over Wi-Fi. Read by
-# xvert::sim::LoadGains (rt_sim/include/xvert/sim/config_io.hpp). Strict:
+# xvert::ctrl::LoadGains (controllers/config/include/xvert/ctrl/gains_config.hpp). Strict:
 # every key is required. Gain vectors are the diagonals diag[x, y, z] of the
 # paper's matrices.
 

@@ -1,7 +1,7 @@
 # Gain preset "hitl": hardware in the loop, paper 4.3 (estimators, altitude
 # law, unchanged from simulation) and 4.4.2 (attitude controllers re-tuned
-# for the communication delay). Read by xvert::sim::LoadGains
-# (rt_sim/include/xvert/sim/config_io.hpp). Strict: every key is required.
+# for the communication delay). Read by xvert::ctrl::LoadGains
+# (controllers/config/include/xvert/ctrl/gains_config.hpp). Strict: every key is required.
 # Gain vectors are the diagonals diag[x, y, z] of the paper's matrices.
 
 name: hitl

@@ -1,6 +1,6 @@
 # Gain preset "sim": pure simulation, paper 4.3 (estimators, altitude law)
-# and 4.4.1 (attitude controllers). Read by xvert::sim::LoadGains
-# (rt_sim/include/xvert/sim/config_io.hpp). Strict: every key is required.
+# and 4.4.1 (attitude controllers). Read by xvert::ctrl::LoadGains
+# (controllers/config/include/xvert/ctrl/gains_config.hpp). Strict: every key is required.
 # Gain vectors are the diagonals diag[x, y, z] of the paper's matrices.
 
 name: sim

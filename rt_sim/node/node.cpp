@@ -710,6 +710,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   truth_file.Close();
   if (summary.jsonl) std::fclose(summary.jsonl);
   res.truth_rotations = truth_file.rotations();
+  res.truth_csv = truth;
   res.truth_rows_written = truth_file.records_written();
   res.truth_rows_lost = truth_file.records_lost();
   res.truth_rows_on_disk = truth_file.records_on_disk();

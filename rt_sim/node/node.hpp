@@ -80,7 +80,12 @@ struct NodeResult {
   std::uint64_t summary_lines_lost = 0;
   // Rows lost on the way to the files (a full queue or a failed write):
   // the run is not complete, and rt_sim's exit status says so.
-  bool lost_rows() const { return truth_rows_lost > 0 || summary_lines_lost > 0 || stats.states_dropped > 0; }
+  // (Ground-truth samples the publisher queue could not take are lost rows
+  // only when a CSV was asked for: truth_csv.)
+  bool truth_csv = false;
+  bool lost_rows() const {
+    return truth_rows_lost > 0 || summary_lines_lost > 0 || (truth_csv && stats.states_dropped > 0);
+  }
   RepetitionStats repetitions;        // repeating maneuver only
   rt::LatencyHistogram wakeup_hist;   // the whole run's wake-up latency, for plots
   bool interrupted = false;         // stopped by the stop flag (SIGINT/SIGTERM)

@@ -77,8 +77,9 @@ echo "latency log: file $l_rows rows ($l_bad torn); report on disk $(field "$H" 
 [ "$l_rows" -eq "$(field "$H" '["log_rows_on_disk"]')" ] || fail "latency-log rows in the file differ from the report"
 [ "$(field "$R" '["truth_rows_lost"]')" -gt 0 ] || fail "the disk was full but rt_sim lost no row?"
 [ "$(field "$H" '["log_write_lost"]')" -gt 0 ] || fail "the disk was full but the server lost no row?"
-# Every step's row is either in the file or counted lost.
-[ $(( $(field "$R" '["truth_rows_written"]') + $(field "$R" '["truth_rows_lost"]') )) -eq "$(field "$R" '["steps"]')" ] ||
-  fail "truth rows written + lost != steps"
+# Every step's row is in the file, counted lost to a failed write, or
+# counted dropped before it (the publisher queue, under load).
+[ $(( $(field "$R" '["truth_rows_written"]') + $(field "$R" '["truth_rows_lost"]') + $(field "$R" '["states_dropped"]') )) \
+  -eq "$(field "$R" '["steps"]')" ] || fail "truth rows written + lost + dropped != steps"
 [ "$(field "$R" '["rows_lost"]')" = True ] && [ "$(field "$H" '["rows_lost"]')" = True ] || fail "rows_lost not in the JSON"
 echo "PASS: a full disk is said live, counted row by row, leaves whole rows only and fails both runs"

@@ -7,7 +7,7 @@
 # its command path never goes stale for long: the longest episode stays
 # under 90 ms (at the loss threshold it would last 100 ms and more; a noisy
 # machine's own stalls stay below), and about one fallback per frame of the
-# stop is sent (at least 150 of its 200, at most 230).
+# stop is sent (at least 150 of its 200; at most one per late or lost frame).
 set -uo pipefail
 BUILD=$1
 SRC=$2
@@ -50,7 +50,12 @@ fs=$(field "$H" '["failsafe_commands"]')
 longest=$(field "$R" '["failsafe"]["longest_ms"]')
 echo "server fallbacks $fs; rt_sim stale events $(field "$R" '["failsafe"]["stale_events"]'), longest $longest ms"
 [ "$fs" -ge 150 ] || fail "only $fs fallback commands for a 1 s stop of the FC (200 frames)"
-[ "$fs" -le 230 ] || fail "$fs fallback commands: more than the frames of the stop"
+# One fallback per frame still unanswered at its late deadline: never more
+# than the frames that were late or lost, never fewer than the lost ones
+# (a reply that comes just after the deadline may be taken before the scan).
+late=$(field "$H" '["late"]') lost=$(field "$H" '["lost"]')
+echo "server: late $late, lost $lost"
+[ "$fs" -ge "$lost" ] && [ "$fs" -le $((late + lost)) ] || fail "$fs fallbacks for $late late and $lost lost frames"
 /usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 90 else 1)" "$longest" ||
   fail "the command path was stale for $longest ms: the fallback came at the loss threshold, not a period late"
 echo "PASS: the fallback follows each unanswered frame a period later"
