@@ -12,6 +12,7 @@
 #   xvert_link          drivers             -  (header-only, portable)
 #   xvert_udp           drivers             -
 #   xvert_can           drivers             xvert_link
+#   xvert_fc_exchange   controllers/exchange xvert_ctrl xvert_link  (header-only, portable)
 #   xvert_msgs          idl                 Fast DDS (generated types)
 #   xvert_dds           idl                 xvert_msgs
 #   xvert_rig_config    idl/rig             xvert_dds xvert_yaml
@@ -85,6 +86,7 @@ add_subdirectory(rt_sim/rt)              # xvert_rt
 add_subdirectory(rt_sim/yaml)            # xvert_yaml
 add_subdirectory(controllers)            # xvert_ctrl, xvert_ctrl_config
 add_subdirectory(drivers)                # xvert_link, xvert_udp, xvert_can; UDP tools
+add_subdirectory(controllers/exchange)   # xvert_fc_exchange
 add_subdirectory(idl)                    # xvert_msgs, xvert_dds, xvert_rig_config
 add_subdirectory(rt_sim)                 # xvert_sim, xvert_sim_config, xvert_rt_node; simulator apps
 add_subdirectory(controllers/emulator)   # FC emulator, probe, firmware header generator

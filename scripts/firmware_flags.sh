@@ -6,7 +6,7 @@
 FW_CXXFLAGS=(-mcpu=cortex-m0plus -mthumb -Os -fno-exceptions -fno-rtti -std=c++20
              -ffunction-sections -fdata-sections
              -Wall -Wextra -Wdouble-promotion -Werror
-             -I"$ROOT/controllers/include" -I"$ROOT/drivers/include")
+             -I"$ROOT/controllers/include" -I"$ROOT/drivers/include" -I"$ROOT/controllers/exchange/include")
 FW_LD_SCRIPT="$ROOT/controllers/firmware/samd21g18a.ld"
 FW_LDFLAGS=(-mcpu=cortex-m0plus -mthumb -specs=nano.specs -specs=nosys.specs
             -Wl,--gc-sections -nostartfiles -T"$FW_LD_SCRIPT")

@@ -10,7 +10,8 @@ target_link_libraries(xvert_gen_fc_params PRIVATE xvert_sim_config CLI11::CLI11)
 target_compile_definitions(xvert_gen_fc_params PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(xvert_fc_emulator fc_emulator.cpp)
-target_link_libraries(xvert_fc_emulator PRIVATE xvert_sim_config xvert_rig_config xvert_rt xvert_udp xvert_can xvert_link CLI11::CLI11)
+target_link_libraries(xvert_fc_emulator PRIVATE xvert_sim_config xvert_rig_config xvert_rt xvert_udp xvert_can xvert_link
+                      xvert_fc_exchange CLI11::CLI11)
 target_compile_definitions(xvert_fc_emulator PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(xvert_fc_probe fc_probe.cpp)

@@ -11,8 +11,9 @@
 // receive time of its last fragment), as the firmware does
 // (controllers/arduino/xvert_fc/xvert_fc.ino):
 //   1. decode; on any DecodeError drop it, count it by reason, do not reply;
-//   2. on the first valid frame of a new run_id, Reset(q_hover, sonar_m);
-//   3. FlightController::Step(z, y_ref);
+//   2.-3. the exchange every FC of the rig shares (xvert/fc/exchange.hpp): on
+//      the first valid frame of a new run_id, Reset(q_hover, sonar_m);
+//      FlightController::Step(z, y_ref); the reply's fields;
 //   4. optionally wait so that receive-to-send mimics the Cortex-M0+ and the
 //      W5500 (--proc-delay-us D, --proc-jitter-us J: D + U[0, J), seeded;
 //      --m0-time TABLE adds the modelled Cortex-M0+ time of the same step of
@@ -53,6 +54,7 @@
 #include <CLI/CLI.hpp>
 
 #include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/fc/exchange.hpp"
 #include "xvert/link/can_link.hpp"
 #include "xvert/link/can_transport.hpp"
 #include "xvert/link/protocol.hpp"
@@ -70,6 +72,7 @@
 namespace {
 
 namespace ctrl = xvert::ctrl;
+namespace fc = xvert::fc;
 namespace link = xvert::link;
 namespace rt = xvert::rt;
 namespace sim = xvert::sim;
@@ -77,7 +80,6 @@ namespace sim = xvert::sim;
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void OnSignal(int) { g_stop = 1; }
 
-constexpr ctrl::Quatf kHover{0.70710678f, 0.0f, 0.70710678f, 0.0f};
 // Sleep until this long before the processing deadline, then spin: a timer
 // wake-up is late by tens of microseconds (ARCHITECTURE.md, "What this
 // machine allows"), a spin is not.
@@ -246,7 +248,7 @@ class EmulatedFc {
   }
 
   const char* config_error() const { return config_error_; }
-  std::uint32_t boot_id() const { return boot_id_; }
+  std::uint32_t boot_id() const { return state_.boot_id; }
   std::uint32_t first_boot_id() const { return first_boot_id_; }
   const Stats& stats() const { return stats_; }
   void ResetWindow() { stats_.proc_window_ns.Reset(); }
@@ -284,43 +286,11 @@ class EmulatedFc {
     }
     ++stats_.valid;
 
-    if (!have_run_ || d.run_id != run_id_) {
-      fc_.Reset(kHover, d.sonar_m);
-      run_id_ = d.run_id;
-      have_run_ = true;
+    link::Uplink u;
+    if (fc::Exchange(fc_, state_, d, &u).new_run) {
       ++stats_.run_resets;
       run_frame_ = 0;
     }
-
-    ctrl::Sensors z;
-    z.acc_mps2 = {d.acc_mps2[0], d.acc_mps2[1], d.acc_mps2[2]};
-    z.gyr_radps = {d.gyr_radps[0], d.gyr_radps[1], d.gyr_radps[2]};
-    z.sonar_m = d.sonar_m;  // the timeout value when the sonar got no echo, as the HC-SR04 reports
-    ctrl::Reference r;
-    r.u_mps = d.u_ref_mps;
-    r.w_radps = {d.w_ref_radps[0], d.w_ref_radps[1], d.w_ref_radps[2]};
-    r.pd_m = d.pd_ref_m;
-    r.q = {d.q_ref[0], d.q_ref[1], d.q_ref[2], d.q_ref[3]};
-    const ctrl::FlightControllerOutput out = fc_.Step(z, r);
-
-    link::Uplink u;
-    u.flags = static_cast<std::uint16_t>((out.ground_idle ? link::kUplinkFlagGroundIdle : 0u) |
-                                         (fresh_boot_ ? link::kUplinkFlagEstimatorReset : 0u));
-    u.run_id = d.run_id;
-    u.echo_seq = d.seq;
-    u.echo_send_time_ns = d.send_time_ns;
-    u.loop_counter = loop_counter_;
-    u.boot_id = boot_id_;
-    u.delta_right_rad = out.actuators.delta_right_rad;
-    u.delta_left_rad = out.actuators.delta_left_rad;
-    u.tau_right = out.actuators.tau_right;
-    u.tau_left = out.actuators.tau_left;
-    u.q_est[0] = out.estimate.q.w;
-    u.q_est[1] = out.estimate.q.x;
-    u.q_est[2] = out.estimate.q.y;
-    u.q_est[3] = out.estimate.q.z;
-    u.u_est_mps = out.estimate.u_mps;
-    u.pd_est_m = out.estimate.pd_m;
 
     std::int64_t target_ns = 0;
     bool wait = false;
@@ -342,8 +312,6 @@ class EmulatedFc {
     u.fc_proc_ns = static_cast<std::uint32_t>(std::clamp<std::int64_t>(proc, 1, 0xFFFFFFFF));
     std::uint8_t tx[link::kUplinkSize];
     const std::size_t n = link::EncodeUplink(u, tx, sizeof tx);
-    ++loop_counter_;
-    fresh_boot_ = false;
     if (send(tx, n, u.echo_seq)) {
       ++stats_.replies;
       ++replies_since_boot_;
@@ -364,14 +332,10 @@ class EmulatedFc {
   // loop counter at 0, the estimators and laws at rest, no run known.
   void Boot() {
     std::uint32_t id = 0;
-    while (id == 0 || id == boot_id_) id = static_cast<std::uint32_t>(entropy_()) ^ static_cast<std::uint32_t>(rt::MonotonicNs());
-    boot_id_ = id;
+    while (id == 0 || id == state_.boot_id) id = static_cast<std::uint32_t>(entropy_()) ^ static_cast<std::uint32_t>(rt::MonotonicNs());
+    fc::Boot(fc_, state_, id);
     if (first_boot_id_ == 0) first_boot_id_ = id;
-    loop_counter_ = 0;
     replies_since_boot_ = 0;
-    fc_.Reset(kHover, 0.0f);
-    have_run_ = false;
-    fresh_boot_ = true;
     run_frame_ = 0;
   }
 
@@ -404,14 +368,10 @@ class EmulatedFc {
   const char* config_error_ = nullptr;
   std::mt19937_64 jitter_rng_;
   std::random_device entropy_;  // the emulator's "hardware random source" for boot_id (opened once, at start-up)
-  std::uint32_t boot_id_ = 0;
+  fc::ExchangeState state_;  // boot_id, loop_counter, the run
   std::uint32_t first_boot_id_ = 0;
-  std::uint32_t loop_counter_ = 0;
   std::uint64_t replies_since_boot_ = 0;
   std::int64_t booting_until_ns_ = 0;
-  bool fresh_boot_ = true;
-  bool have_run_ = false;
-  std::uint32_t run_id_ = 0;
   std::uint64_t run_frame_ = 0;  // valid frames since the run began (--m0-time's step)
   Stats stats_;
 };

@@ -6,7 +6,7 @@
 // scripts/firmware_size.sh (-mcpu=cortex-m0plus -mthumb -Os, soft float,
 // newlib nano, samd21g18a.ld) around the loop body of
 // controllers/arduino/xvert_fc/xvert_fc.ino without the W5500:
-//   DecodeDownlink -> (new run_id: Reset) -> FlightController::Step -> EncodeUplink
+//   DecodeDownlink -> xvert::fc::Exchange (new run_id: Reset; Step; the reply) -> EncodeUplink
 // with the parameters of one controller from the header xvert_gen_fc_params
 // writes (xvert_fc_params.hpp, found on the include path: one ELF per
 // controller, as the board has one).
@@ -24,10 +24,12 @@
 #include <cstdint>
 
 #include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/fc/exchange.hpp"
 #include "xvert/link/protocol.hpp"
 #include "xvert_fc_params.hpp"
 
 namespace ctrl = xvert::ctrl;
+namespace xfc = xvert::fc;
 namespace xlink = xvert::link;
 
 extern "C" {
@@ -71,17 +73,12 @@ extern void (*__init_array_end[])();
 
 namespace {
 
-const ctrl::Quatf kHover = {0.70710678f, 0.0f, 0.70710678f, 0.0f};
 constexpr std::uint32_t kRunId = 7;
 
 // Firmware state, as FcState in the sketch (without the Ethernet object).
 struct State {
   ctrl::FlightController fc;
-  std::uint32_t boot_id = 0x5EEDu;
-  std::uint32_t loop_counter = 0;
-  bool fresh_boot = true;
-  bool have_run = false;
-  std::uint32_t run_id = 0;
+  xfc::ExchangeState exchange;
   std::uint32_t drops[xlink::kDecodeErrorCount] = {};
 };
 State g;
@@ -97,7 +94,7 @@ void cp_init() {
   for (auto** f = __preinit_array_start; f < __preinit_array_end; ++f) (**f)();
   for (auto** f = __init_array_start; f < __init_array_end; ++f) (**f)();
   cp_config_error = g.fc.Configure(xvert::fc_params::kFlightControllerParams);
-  g.fc.Reset(kHover, 0.0f);
+  xfc::Boot(g.fc, g.exchange, 0x5EEDu);
 }
 
 void cp_make_frame() {
@@ -141,44 +138,10 @@ void cp_step() {
     ++g.drops[static_cast<std::size_t>(e)];
     return;
   }
-  if (!g.have_run || d.run_id != g.run_id) {
-    g.fc.Reset(kHover, d.sonar_m);
-    g.run_id = d.run_id;
-    g.have_run = true;
-  }
-  ctrl::Sensors z;
-  z.acc_mps2 = {d.acc_mps2[0], d.acc_mps2[1], d.acc_mps2[2]};
-  z.gyr_radps = {d.gyr_radps[0], d.gyr_radps[1], d.gyr_radps[2]};
-  z.sonar_m = d.sonar_m;
-  ctrl::Reference r;
-  r.u_mps = d.u_ref_mps;
-  r.w_radps = {d.w_ref_radps[0], d.w_ref_radps[1], d.w_ref_radps[2]};
-  r.pd_m = d.pd_ref_m;
-  r.q = {d.q_ref[0], d.q_ref[1], d.q_ref[2], d.q_ref[3]};
-  const ctrl::FlightControllerOutput out = g.fc.Step(z, r);
-
   xlink::Uplink u;
-  u.flags = static_cast<std::uint16_t>((out.ground_idle ? xlink::kUplinkFlagGroundIdle : 0u) |
-                                       (g.fresh_boot ? xlink::kUplinkFlagEstimatorReset : 0u));
-  u.run_id = d.run_id;
-  u.echo_seq = d.seq;
-  u.echo_send_time_ns = d.send_time_ns;
-  u.loop_counter = g.loop_counter;
-  u.boot_id = g.boot_id;
-  u.delta_right_rad = out.actuators.delta_right_rad;
-  u.delta_left_rad = out.actuators.delta_left_rad;
-  u.tau_right = out.actuators.tau_right;
-  u.tau_left = out.actuators.tau_left;
-  u.q_est[0] = out.estimate.q.w;
-  u.q_est[1] = out.estimate.q.x;
-  u.q_est[2] = out.estimate.q.y;
-  u.q_est[3] = out.estimate.q.z;
-  u.u_est_mps = out.estimate.u_mps;
-  u.pd_est_m = out.estimate.pd_m;
+  xfc::Exchange(g.fc, g.exchange, d, &u);
   u.fc_proc_ns = 1000000u;
   cp_tx_len = static_cast<std::uint32_t>(xlink::EncodeUplink(u, cp_tx, sizeof cp_tx));
-  ++g.loop_counter;
-  g.fresh_boot = false;
 }
 
 // The tool stops the emulation when the program counter reaches this

@@ -5,8 +5,8 @@
 // xvert::ctrl::FlightController (estimators (34)-(37), velocity law
 // (49)-(50), BNC / NDI / INDI, mixer) behind the FC-link protocol
 // (xvert/link/protocol.hpp, drivers/PROTOCOL.md). Per UDP datagram:
-//   parsePacket -> DecodeDownlink -> FlightController::Step -> EncodeUplink
-//   -> reply to the sender.
+//   parsePacket -> DecodeDownlink -> xvert::fc::Exchange (FlightController::Step
+//   and the reply's fields) -> EncodeUplink -> reply to the sender.
 // A datagram that does not decode is dropped, counted by reason, and not
 // answered. The first valid frame of a new run_id resets the estimators and
 // laws (Reset(q_hover, sonar_m)). fc_proc_ns is micros() from parsePacket()
@@ -96,22 +96,18 @@ static const float kEscMaxUs = 2000.0f;       // tau = 1
 #include "src/xvert_fc_params.hpp"
 #include "src/xvert/ctrl/flight_controller.hpp"
 #include "src/xvert/link/protocol.hpp"
+#include "src/xvert/fc/exchange.hpp"
 
 namespace ctrl = xvert::ctrl;
+namespace xfc = xvert::fc;
 namespace xlink = xvert::link;
-
-static const ctrl::Quatf kHover = {0.70710678f, 0.0f, 0.70710678f, 0.0f};
 
 // Firmware state: one struct, no other mutable globals.
 struct FcState {
   ctrl::FlightController fc;
   EthernetUDP udp;
   const char* config_error = nullptr;
-  uint32_t boot_id = 0;
-  uint32_t loop_counter = 0;   // replies since boot
-  bool fresh_boot = true;      // the next reply carries estimator_reset
-  bool have_run = false;
-  uint32_t run_id = 0;
+  xfc::ExchangeState exchange; // boot_id, loop_counter (replies since boot), the run
   // Counters (the serial status line).
   uint32_t datagrams = 0;
   uint32_t rejected_source = 0;
@@ -178,11 +174,11 @@ static void PrintStatus() {
   uint32_t dropped = 0;
   for (uint32_t d : g.drops) dropped += d;
   Serial.print("xvert_fc: boot_id 0x");
-  Serial.print(g.boot_id, HEX);
+  Serial.print(g.exchange.boot_id, HEX);
   Serial.print(", datagrams ");
   Serial.print(g.datagrams);
   Serial.print(", replies ");
-  Serial.print(g.loop_counter);
+  Serial.print(g.exchange.loop_counter);
   Serial.print(", dropped ");
   Serial.print(dropped);
   Serial.print(", rejected source ");
@@ -213,8 +209,7 @@ void setup() {
   Ethernet.begin(kFcMac, kFcIp, kFcDns, kFcGateway, kFcSubnet);
   g.udp.begin(kFcPort);
 
-  g.boot_id = MakeBootId();
-  g.fc.Reset(kHover, 0.0f);
+  xfc::Boot(g.fc, g.exchange, MakeBootId());
 
 #if XVERT_DRIVE_OUTPUTS
   g.servo_right.attach(kServoRightPin);
@@ -263,48 +258,16 @@ void loop() {
     return;
   }
 
-  // 2. A new run starts from rest.
-  if (!g.have_run || d.run_id != g.run_id) {
-    g.fc.Reset(kHover, d.sonar_m);
-    g.run_id = d.run_id;
-    g.have_run = true;
-  }
-
-  // 3. One control period.
-  ctrl::Sensors z;
-  z.acc_mps2 = {d.acc_mps2[0], d.acc_mps2[1], d.acc_mps2[2]};
-  z.gyr_radps = {d.gyr_radps[0], d.gyr_radps[1], d.gyr_radps[2]};
-  z.sonar_m = d.sonar_m;  // the timeout value when the sonar got no echo
-  ctrl::Reference r;
-  r.u_mps = d.u_ref_mps;
-  r.w_radps = {d.w_ref_radps[0], d.w_ref_radps[1], d.w_ref_radps[2]};
-  r.pd_m = d.pd_ref_m;
-  r.q = {d.q_ref[0], d.q_ref[1], d.q_ref[2], d.q_ref[3]};
-  const ctrl::FlightControllerOutput out = g.fc.Step(z, r);
+  // 2.-3. A new run starts from rest; one control period; the reply's fields
+  // (xvert/fc/exchange.hpp, shared with every FC of the rig).
+  xlink::Uplink u;
+  [[maybe_unused]] const xfc::ExchangeResult res = xfc::Exchange(g.fc, g.exchange, d, &u);
 
 #if XVERT_DRIVE_OUTPUTS
-  WriteOutputs(out.actuators);
+  WriteOutputs(res.out.actuators);
 #endif
 
   // 4. The reply.
-  xlink::Uplink u;
-  u.flags = static_cast<uint16_t>((out.ground_idle ? xlink::kUplinkFlagGroundIdle : 0u) |
-                                  (g.fresh_boot ? xlink::kUplinkFlagEstimatorReset : 0u));
-  u.run_id = d.run_id;
-  u.echo_seq = d.seq;
-  u.echo_send_time_ns = d.send_time_ns;
-  u.loop_counter = g.loop_counter;
-  u.boot_id = g.boot_id;
-  u.delta_right_rad = out.actuators.delta_right_rad;
-  u.delta_left_rad = out.actuators.delta_left_rad;
-  u.tau_right = out.actuators.tau_right;
-  u.tau_left = out.actuators.tau_left;
-  u.q_est[0] = out.estimate.q.w;
-  u.q_est[1] = out.estimate.q.x;
-  u.q_est[2] = out.estimate.q.y;
-  u.q_est[3] = out.estimate.q.z;
-  u.u_est_mps = out.estimate.u_mps;
-  u.pd_est_m = out.estimate.pd_m;
   // micros() wraps every 71.6 min; the unsigned difference does not care.
   uint32_t proc_us = micros() - t_rx_us;
   if (proc_us == 0) proc_us = 1;  // 0 would read as "not measured"
@@ -314,8 +277,6 @@ void loop() {
   g.udp.write(g.tx, len);
   g.udp.endPacket();
 
-  ++g.loop_counter;
-  g.fresh_boot = false;
   g.last_proc_us = proc_us;
   if (proc_us > g.max_proc_us) g.max_proc_us = proc_us;
 }
