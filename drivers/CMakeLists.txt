@@ -2,8 +2,9 @@
 # shared with the firmware, and the transports. Their tests are registered
 # by tests/CMakeLists.txt ("link" block).
 #
-#   xvert_link  include/xvert/link/protocol.hpp, can_mapping.hpp, can_link.hpp:
-#               the codec (spec: PROTOCOL.md) and the CAN mapping. Header-only
+#   xvert_link  include/xvert/link/protocol.hpp, can_mapping.hpp, can_link.hpp,
+#               cobs.hpp: the codec (spec: PROTOCOL.md), the CAN mapping, the
+#               COBS framing over a byte stream (the PIL bench's UART). Header-only
 #               and portable (no heap, no exceptions, no OS calls): the same
 #               headers build for the Cortex-M0+ of the Nano 33 IoT.
 #   xvert_udp   non-blocking UDP socket, peer filter, kernel rx timestamps on

@@ -28,6 +28,7 @@ xvert_add_gtest(controllers_controllers_test SOURCES controllers/controllers_tes
 # link test tests/link/data/replay_handwritten.log; the candump log test runs
 # can-utils' log2asc and log2long when they are installed (skips if not).
 xvert_add_gtest(link_protocol_test SOURCES link/protocol_test.cpp LIBS xvert_link)
+xvert_add_gtest(link_cobs_test SOURCES link/cobs_test.cpp LIBS xvert_link)
 foreach(name udp_transport impairment)
   xvert_add_gtest(link_${name}_test SOURCES link/${name}_test.cpp LIBS xvert_udp xvert_alloc_counter)
 endforeach()
