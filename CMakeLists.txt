@@ -90,5 +90,6 @@ add_subdirectory(controllers/exchange)   # xvert_fc_exchange
 add_subdirectory(idl)                    # xvert_msgs, xvert_dds, xvert_rig_config
 add_subdirectory(rt_sim)                 # xvert_sim, xvert_sim_config, xvert_rt_node; simulator apps
 add_subdirectory(controllers/emulator)   # FC emulator, probe, firmware header generator
+add_subdirectory(controllers/pil)        # processor-in-the-loop bridge and replay (with the ARM toolchain)
 add_subdirectory(hil_server)             # xvert_hil, xvert_tune, xvert_monitor; server, tools
 add_subdirectory(tests)                  # every test

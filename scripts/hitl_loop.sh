@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
 # The whole HITL loop on this host: the emulated flight controller
 # (xvert_fc_emulator, the same portable code as the firmware, behind the same
-# UDP protocol), the HIL server (xvert_hil_server: DDS <-> UDP, every exchange
+# UDP protocol; or, with --fc pil, the firmware itself, cross-compiled for a
+# Cortex-M0 and run by QEMU's microbit machine behind xvert_pil_bridge), the HIL server (xvert_hil_server: DDS <-> UDP, every exchange
 # timed) and the real-time simulator (xvert_rt_sim), optionally with a
 # user-space link impairment (xvert_udp_impair) between the server and the FC,
 # and optionally with the FC side in its own network namespace.
 #
 #   scripts/hitl_loop.sh [options] [-- extra xvert_rt_sim options]
 #     --controller BNC|NDI|INDI   (INDI)       --gains FILE  (config/gains/hitl.yaml)
+#     --fc emulator|pil           (emulator) pil: processor in the loop (controllers/pil/README.md):
+#                                 the image (scripts/pil_image.sh builds it if needed) in
+#                                 qemu-system-arm -M microbit, its UART bridged to UDP by
+#                                 xvert_pil_bridge (exit 77 with the reason without QEMU or the
+#                                 ARM toolchain; --fc-proc-*, --fc-cpu and --reboot-* are the emulator's)
+#     --pil-icount                with --fc pil: QEMU's -icount shift=0 (one instruction = 1 ns of the
+#                                 image's clock, so fc_proc_ns counts the step's instructions)
+#     --pil-record FILE           with --fc pil: the bridge's record of every exchange (xvert_fc_replay)
 #     --mode hitl|lockstep        (hitl: real time; lockstep: deterministic, fast)
+#     --lockstep-timeout-ms MS    (1000) lockstep: how long the simulator waits for each command
 #     --duration S                (0: the whole maneuver)   --seed N (1)
 #     --policy hold|hover|cut     (hold)       --lost-ms MS (100: a frame unanswered this long is lost)
 #     --reboot-after N (FC reboots every N replies)   --reboot-downtime-ms D (deaf while booting)
 #     --fc-proc-delay-us D        --fc-proc-jitter-us J    (mimic the Cortex-M0+ and the W5500)
 #     --fc-cpu C                  pin the emulated FC to CPU C (default: not pinned)
-#     --fc-fifo P                 the emulated FC's loop SCHED_FIFO at priority P (default 0: SCHED_OTHER)
+#     --fc-fifo P                 the emulated FC's loop SCHED_FIFO at priority P (default 0: SCHED_OTHER);
+#                                 with --fc pil: QEMU and the bridge, whole processes (chrt)
 #     --server-fifo P             the server's downlink and uplink threads SCHED_FIFO at P (default 0)
 #     --impair "ARGS"             xvert_udp_impair options, e.g. "--down-delay-ms 5 --up-delay-ms 5"
 #     --netns                     FC (and impairment) in a network namespace over a veth pair (root)
@@ -30,13 +41,17 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="$ROOT/build"
 CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0 FC_CPU=-1 FC_FIFO=0 SERVER_FIFO=0
-TRANSPORT=udp CAN_FD=0
+TRANSPORT=udp CAN_FD=0 FC_KIND=emulator PIL_ICOUNT=0 PIL_RECORD="" LOCKSTEP_TIMEOUT_MS=1000
 EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --controller) CONTROLLER=$2; shift 2 ;;
+    --fc) FC_KIND=$2; shift 2 ;;
+    --pil-icount) PIL_ICOUNT=1; shift ;;
+    --pil-record) PIL_RECORD=$2; shift 2 ;;
     --gains) GAINS=$2; shift 2 ;;
     --mode) MODE=$2; shift 2 ;;
+    --lockstep-timeout-ms) LOCKSTEP_TIMEOUT_MS=$2; shift 2 ;;
     --duration) DURATION=$2; shift 2 ;;
     --seed) SEED=$2; shift 2 ;;
     --policy) POLICY=$2; shift 2 ;;
@@ -66,9 +81,19 @@ case "$TRANSPORT" in
     [ -z "$IMPAIR" ] && [ "$NETNS" -eq 0 ] || { echo "hitl_loop: --impair and --netns are UDP only" >&2; exit 2; } ;;
   *) echo "hitl_loop: --transport udp|can, not '$TRANSPORT'" >&2; exit 2 ;;
 esac
+case "$FC_KIND" in
+  emulator) ;;
+  pil)
+    [ "$TRANSPORT" = udp ] || { echo "hitl_loop: --fc pil is over UDP (the bridge), not CAN" >&2; exit 2; }
+    command -v qemu-system-arm >/dev/null 2>&1 ||
+      { echo "SKIP: --fc pil needs qemu-system-arm (Debian qemu-system-arm; scripts/setup.sh installs it)"; exit 77; }
+    [ -x "$BUILD/controllers/xvert_pil_bridge" ] ||
+      { echo "SKIP: no $BUILD/controllers/xvert_pil_bridge (built only where arm-none-eabi-g++ is found)"; exit 77; } ;;
+  *) echo "hitl_loop: --fc emulator|pil, not '$FC_KIND'" >&2; exit 2 ;;
+esac
 mkdir -p "$OUT"
 # Nothing from an earlier run may pass for this one's.
-rm -f "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.json "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.txt \
+rm -f "$OUT"/{rt_sim,hil_server,fc_emulator,impairment,pil_bridge}.json "$OUT"/{rt_sim,hil_server,fc_emulator,impairment,pil_bridge,qemu}.txt \
   "$OUT"/hil_server.err "$OUT"/hil_server.pid "$OUT"/latency_log.csv "$OUT"/truth.csv "$OUT"/candump.log
 # The partition is this run's own: the PID alone is not unique where
 # several PID namespaces share one network (containers on one host).
@@ -79,9 +104,11 @@ SERVER_ADDR=127.0.0.1 FC_ADDR=127.0.0.1 SERVER_PORT=$BASE FC_PORT=$((BASE + 1)) 
 PIDS=()
 NS=""
 CANIF=""
+PIL_DIR=""
 cleanup() {
   for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  if [ -n "$PIL_DIR" ]; then rm -rf "$PIL_DIR"; fi
   if [ -n "$NS" ]; then ip netns del "$NS" 2>/dev/null; fi
   if [ -n "$CANIF" ]; then ip link del "$CANIF" 2>/dev/null; fi
 }
@@ -124,12 +151,39 @@ if [ "$TRANSPORT" = can ]; then
   log "FC link over CAN on $CANIF ($([ "$CAN_FD" -eq 1 ] && echo FD || echo classic)), frames logged to $OUT/candump.log"
 fi
 
-# 1. The flight controller (emulated).
-"${FC_RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" "${FC_LINK[@]}" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
-  --controller "$CONTROLLER" --gains "$GAINS" --proc-delay-us "$PROC_DELAY" --proc-jitter-us "$PROC_JITTER" \
-  --seed "$SEED" --reboot-after "$REBOOT" --reboot-downtime-ms "$REBOOT_DOWN" --cpu "$FC_CPU" --fifo "$FC_FIFO" --quiet --stats-json "$OUT/fc_emulator.json" \
-  >"$OUT/fc_emulator.txt" 2>&1 &
-PIDS+=($!)
+# 1. The flight controller: emulated, or the firmware in QEMU behind the bridge.
+if [ "$FC_KIND" = pil ]; then
+  bash "$ROOT/scripts/pil_image.sh" --build "$BUILD" --gains "$GAINS" --controllers "$CONTROLLER" >"$OUT/pil_image.txt" 2>&1
+  case $? in
+    0) ;;
+    77) cat "$OUT/pil_image.txt"; exit 77 ;;
+    *) cat "$OUT/pil_image.txt" >&2; echo "hitl_loop: scripts/pil_image.sh failed" >&2; exit 1 ;;
+  esac
+  # The UART's Unix socket: a short path of this run's own (sun_path holds 108 bytes).
+  PIL_DIR=$(mktemp -d /tmp/xvert_pil.XXXXXX)
+  QEMU_ARGS=(-M microbit -nographic -monitor none -kernel "$BUILD/pil/$CONTROLLER/xvert_pil_fc.elf"
+             -chardev "socket,id=uart0,path=$PIL_DIR/uart.sock,server=on,wait=off" -serial chardev:uart0)
+  [ "$PIL_ICOUNT" -eq 1 ] && QEMU_ARGS+=(-icount shift=0)
+  # QEMU hands the UART's bytes between its threads some 20 times per frame
+  # (a 6-byte receive FIFO): on a loaded machine each hand-off waits for the
+  # scheduler, so --fc-fifo matters more here than for the emulator.
+  PIL_PRIO=()
+  [ "$FC_FIFO" -gt 0 ] && PIL_PRIO=(chrt -f "$FC_FIFO")
+  "${PIL_PRIO[@]}" qemu-system-arm "${QEMU_ARGS[@]}" >"$OUT/qemu.txt" 2>&1 &
+  PIDS+=($!)
+  BRIDGE_EXTRA=()
+  [ -n "$PIL_RECORD" ] && BRIDGE_EXTRA+=(--record "$PIL_RECORD")
+  "${FC_RUN[@]}" "${PIL_PRIO[@]}" "$BUILD/controllers/xvert_pil_bridge" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
+    --uart "$PIL_DIR/uart.sock" --stats-json "$OUT/pil_bridge.json" "${BRIDGE_EXTRA[@]}" >"$OUT/pil_bridge.txt" 2>&1 &
+  PIDS+=($!)
+  log "FC: $(tail -n 1 "$OUT/pil_image.txt" | sed 's/^\[pil_image\] //') in qemu-system-arm -M microbit$([ "$PIL_ICOUNT" -eq 1 ] && echo ' -icount shift=0'), bridged by xvert_pil_bridge$([ "$FC_FIFO" -gt 0 ] && echo ", both SCHED_FIFO $FC_FIFO")"
+else
+  "${FC_RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" "${FC_LINK[@]}" --bind "$FC_ADDR" --port "$FC_PORT" --server "$SERVER_ADDR" \
+    --controller "$CONTROLLER" --gains "$GAINS" --proc-delay-us "$PROC_DELAY" --proc-jitter-us "$PROC_JITTER" \
+    --seed "$SEED" --reboot-after "$REBOOT" --reboot-downtime-ms "$REBOOT_DOWN" --cpu "$FC_CPU" --fifo "$FC_FIFO" --quiet --stats-json "$OUT/fc_emulator.json" \
+    >"$OUT/fc_emulator.txt" 2>&1 &
+  PIDS+=($!)
+fi
 FC_TARGET="$FC_ADDR:$FC_PORT"
 
 # 2. The impairment, in front of the FC, on the FC's side of the network.
@@ -156,7 +210,7 @@ sleep 0.5
 SIM_ARGS=(--mode "$MODE" --controller "$CONTROLLER" --gains "$GAINS" --seed "$SEED" --partition "$PART"
   --wait-readers 1 --report-json "$OUT/rt_sim.json" --truth-csv "$OUT/truth.csv")
 [ "$DURATION" != 0 ] && SIM_ARGS+=(--duration "$DURATION")
-[ "$MODE" = lockstep ] && SIM_ARGS+=(--lockstep-timeout-ms 1000)
+[ "$MODE" = lockstep ] && SIM_ARGS+=(--lockstep-timeout-ms "$LOCKSTEP_TIMEOUT_MS")
 [ "$QUIET" -eq 1 ] && SIM_ARGS+=(--quiet)
 log "xvert_rt_sim ${SIM_ARGS[*]} ${EXTRA[*]}"
 "$BUILD/rt_sim/xvert_rt_sim" "${SIM_ARGS[@]}" "${EXTRA[@]}" >"$OUT/rt_sim.txt"
@@ -173,7 +227,7 @@ echo
 cat "$OUT/hil_server.txt"
 grep -v '^\[hil\] FC ' "$OUT/hil_server.err" | head -20
 echo
-cat "$OUT/fc_emulator.txt"
+if [ "$FC_KIND" = pil ]; then cat "$OUT/pil_bridge.txt"; else cat "$OUT/fc_emulator.txt"; fi
 [ -f "$OUT/impairment.txt" ] && cat "$OUT/impairment.txt"
 [ -s "$OUT/hil_server.json" ] && [ -s "$OUT/rt_sim.json" ] || { echo "hitl_loop: a component did not finish (see $OUT)"; exit 1; }
 

@@ -51,6 +51,9 @@ PACKAGES=(
   rt-tests can-utils iproute2
   # Cortex-M0+ cross toolchain (scripts/firmware_size.sh)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib
+  # processor in the loop: the firmware on QEMU's microbit machine (nRF51822, Cortex-M0;
+  # scripts/hitl_loop.sh --fc pil, controllers/pil)
+  qemu-system-arm
   # Cortex-M0+ cycle model (scripts/firmware_cycles.sh: emulator, ELF reader, disassembler)
   python3-unicorn python3-pyelftools python3-capstone
   # plots (Debian /usr/bin/python3)
