@@ -172,6 +172,16 @@ foreach(t frames_reach_reader lockstep_deterministic lockstep_virtual_delay dds_
   set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 
+# Processor in the loop: BNC, NDI and INDI fly the whole benchmark maneuver
+# in lockstep through xvert_hil_server with the firmware image in QEMU's
+# microbit machine and with the x86 emulator; the commands agree bit for
+# bit, open loop (the image's frames replayed) and closed loop (the same
+# ground truth, RMS_q and mu). Skips (77) without qemu-system-arm or the ARM
+# toolchain.
+add_test(NAME integration.pil_lockstep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/pil_lockstep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.pil_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 6000 RUN_SERIAL TRUE LABELS integration)
+
 # Measure, re-tune, verify (scripts/retune.sh with BNC): about 3.5 minutes
 # of real-time loops and one tuning run.
 add_test(NAME integration.retune_verify
