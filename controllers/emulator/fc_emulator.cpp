@@ -666,6 +666,8 @@ int main(int argc, char** argv) {
   std::string rig_path = root + "/config/rig.yaml";
   app.add_option("--rig", rig_path, "the rig (its loop.rate_hz is the rate the frames come at)");
   app.add_option("--vehicle", cfg.vehicle_path, "vehicle parameters (Appendix A)");
+  app.add_option("--fc-vehicle", cfg.fc_vehicle_path,
+                 "the vehicle as this flight controller knows it, the source of its model (default: --vehicle)");
   app.add_option("--proc-delay-us", proc_delay_us, "minimum receive-to-send time [us] (0: as fast as possible)")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{1'000'000}));
   app.add_option("--proc-jitter-us", proc_jitter_us, "extra receive-to-send time, uniform in [0, J) [us]")

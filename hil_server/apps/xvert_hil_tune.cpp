@@ -184,11 +184,15 @@ void WriteAtomically(const std::string& path, const std::string& text,
 }
 
 // The firmware header: xvert_gen_fc_params on the written gains file.
-void WriteHeader(const std::string& gains_path, const std::string& vehicle_path, ctrl::ControllerKind kind,
+void WriteHeader(const std::string& gains_path, const sim::ExperimentConfig& cfg, ctrl::ControllerKind kind,
                  const std::string& out_path) {
   const std::string tmp = out_path + ".tmp." + std::to_string(::getpid());
   std::vector<std::string> args{XVERT_GEN_FC_PARAMS, "--controller", ctrl::ToString(kind), "--gains", gains_path,
-                                "--vehicle", vehicle_path, "--out", tmp};
+                                "--vehicle", cfg.vehicle_path, "--out", tmp};
+  if (!cfg.fc_vehicle_path.empty()) {
+    args.push_back("--fc-vehicle");
+    args.push_back(cfg.fc_vehicle_path);
+  }
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -261,6 +265,9 @@ struct Common {
                     "the FC's own step time on top of the link's delay, ms: constant:D | uniform:LO:HI | "
                     "normal:MEAN:SD | empirical:FILE");
     app->add_option("--vehicle", cfg.vehicle_path, "vehicle and sensor parameters");
+    app->add_option("--fc-vehicle", cfg.fc_vehicle_path,
+                    "the vehicle as the flight controller knows it: its model in the tuned flights and the header "
+                    "(default: --vehicle)");
     app->add_option("--maneuver", cfg.maneuver_path, "the maneuver flown (default: the benchmark)");
     app->add_option("--seeds", seeds, "noise seeds per evaluation")->check(CLI::Range(1, 64));
     app->add_option("--seed", seed, "first noise seed");
@@ -399,7 +406,7 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
 
   // What is written must read back as a preset, before it takes the name.
   WriteAtomically(out_path, yaml, [](const std::string& f) { (void)sim::LoadGains(f); });
-  if (!header_path.empty()) WriteHeader(out_path, c.cfg.vehicle_path, kind, header_path);
+  if (!header_path.empty()) WriteHeader(out_path, c.cfg, kind, header_path);
   if (!report_path.empty()) WriteAtomically(report_path, rep.str());
   if (!json_path.empty()) WriteAtomically(json_path, js.str());
   std::fputs(rep.str().c_str(), stdout);

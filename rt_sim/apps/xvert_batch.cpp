@@ -6,6 +6,8 @@
 // With a command path (--delay-ms, --delay, --fc-compute) it replays that
 // delay in the closed loop; --sweep-delay-ms A:B:STEP flies every constant
 // delay from A to B and writes the metrics against the delay as a CSV.
+// --fc-vehicle gives the flight controller a model of another vehicle than
+// the plant.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -94,7 +96,9 @@ int main(int argc, char** argv) {
   int seeds = 1;
   bool no_plots = false, no_noise = false, exact = false;
   double delay_ms = 0.0, delay_loss = 0.0;
-  app.add_option("--vehicle", cfg.vehicle_path, "vehicle and sensor parameters (Appendix A)");
+  app.add_option("--vehicle", cfg.vehicle_path, "the plant: vehicle and sensor parameters (Appendix A)");
+  app.add_option("--fc-vehicle", cfg.fc_vehicle_path,
+                 "the vehicle as the flight controller knows it: its model (default: --vehicle, the plant)");
   app.add_option("--gains", cfg.gains_path, "gain preset (config/gains/*.yaml)");
   app.add_option("--maneuver", cfg.maneuver_path, "maneuver timing (config/maneuver_*.yaml)");
   app.add_option("--controllers", controllers, "controllers to fly")->delimiter(',');

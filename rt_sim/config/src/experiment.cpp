@@ -17,7 +17,16 @@ LoadedExperiment LoadExperiment(const ExperimentConfig& c) {
   e.maneuver = LoadManeuver(c.maneuver_path);
   e.gains = LoadGains(c.gains_path);
   e.trim = SolveHoverTrim(VehicleModel(e.vehicle));
-  e.config_hash = ConfigHash({c.vehicle_path, c.gains_path, c.maneuver_path});
+  e.fc_matches_plant = c.fc_vehicle_path.empty() || c.fc_vehicle_path == c.vehicle_path;
+  if (e.fc_matches_plant) {
+    e.fc_vehicle = e.vehicle;
+    e.fc_trim = e.trim;
+    e.config_hash = ConfigHash({c.vehicle_path, c.gains_path, c.maneuver_path});
+  } else {
+    e.fc_vehicle = LoadVehicle(c.fc_vehicle_path);
+    e.fc_trim = SolveHoverTrim(VehicleModel(e.fc_vehicle));
+    e.config_hash = ConfigHash({c.vehicle_path, c.gains_path, c.maneuver_path, c.fc_vehicle_path});
+  }
   return e;
 }
 
@@ -25,7 +34,7 @@ ctrl::FlightControllerParams MakeFlightControllerParams(const LoadedExperiment& 
   ctrl::FlightControllerParams p;
   p.kind = kind;
   p.dt_s = e.gains.dt_s;
-  p.model = MakeControlModel(e.vehicle, e.trim, e.gains.g_diag);
+  p.model = MakeControlModel(e.fc_vehicle, e.fc_trim, e.gains.g_diag);
   p.madgwick = e.gains.madgwick;
   p.vertical = e.gains.vertical;
   p.velocity = e.gains.velocity;
