@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode_name, "sil | hitl | lockstep")->check(CLI::IsMember({"sil", "hitl", "lockstep"}));
   app.add_option("--controller", controller, "SIL / responder controller: BNC, NDI or INDI");
   app.add_option("--vehicle", cfg.vehicle_path, "vehicle and sensor parameters");
+  app.add_option("--fc-vehicle", cfg.fc_vehicle_path,
+                 "the vehicle as the SIL / responder controller knows it: its model (default: --vehicle)");
   app.add_option("--gains", cfg.gains_path, "gain preset (its dt_s is the loop period)");
   app.add_option("--maneuver", cfg.maneuver_path, "maneuver");
   app.add_option("--rig", rig_path, "rig settings (DDS domain, partition, QoS, loop priority, CPUs)");
