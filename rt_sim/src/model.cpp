@@ -43,7 +43,10 @@ Eigen::Vector3d WindZ(const FlowAngles& a) { return {-a.sa, 0.0, a.ca}; }
 
 using DeltaTerms = ElevonTerms;
 
-DeltaTerms TermsOf(double delta_rad, const VehicleParams& p) {
+DeltaTerms TermsOf(double delta_servo_rad, const VehicleParams& p) {
+  // The deflection the air sees (exactly the servo's at the nominal
+  // effectiveness of 1).
+  const double delta_rad = p.elevon_effectiveness * delta_servo_rad;
   DeltaTerms t;
   t.dn = delta_rad / p.elevon_max_rad;
   t.s02 = std::sin(0.2 * t.dn);
@@ -98,6 +101,8 @@ VehicleModel::VehicleModel(const VehicleParams& p) : p_(p) {
   torque_scale_ = 4.0 / (kPi * kPi * kPi) * p_.air_density_kgpm3 * std::pow(r, 5);
   k_thrust_ = thrust_scale_ * p_.ct[0];
   k_torque_ = torque_scale_ * p_.cp[0];
+  sin_incidence_ = std::sin(p_.wing_incidence_rad);
+  cos_incidence_ = std::cos(p_.wing_incidence_rad);
   contact_reach_m_ = 0.0;
   for (const auto& rc : p_.contact_points_m) contact_reach_m_ = std::max(contact_reach_m_, rc.norm());
 }
@@ -163,9 +168,21 @@ void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vec
   const double c = p_.mac_m;
   const double b = p_.wingspan_m;
   const FlowAngles free = AnglesOf(v_air_b);
+  // The wing's own angle of attack, alpha + i_w (rotated without a
+  // trigonometric call; untouched at the nominal i_w = 0): the curves see it,
+  // the forces stay along the wind axes of the flow.
+  auto incidence = [this](FlowAngles a) {
+    if (p_.wing_incidence_rad != 0.0) {
+      const double sa = a.sa * cos_incidence_ + a.ca * sin_incidence_;
+      a.ca = a.ca * cos_incidence_ - a.sa * sin_incidence_;
+      a.sa = sa;
+    }
+    return a;
+  };
+  const FlowAngles free_wing = incidence(free);
   const double qbar = 0.5 * rho * free.speed * free.speed;
   const Eigen::Vector3d xw = WindX(free), zw = WindZ(free);
-  const Coeffs z3 = CurvesOf(free.sa, free.ca, u.none);
+  const Coeffs z3 = CurvesOf(free_wing.sa, free_wing.ca, u.none);
   // Zone 3 span: the printed b_w/3 - b_e is negative for Table A1; the
   // remainder of a half wing is b_w/2 - b_e (rt_sim/README.md,
   // "Interpretations and mappings").
@@ -185,10 +202,11 @@ void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vec
     const FlowAngles sl = AnglesOf(v_slip);
     const double b1 = 2.0 * r_slip[s];
     const double q1 = 0.5 * rho * sl.speed * sl.speed;
-    const Coeffs z1 = CurvesOf(sl.sa, sl.ca, dt);
+    const FlowAngles sl_wing = incidence(sl);
+    const Coeffs z1 = CurvesOf(sl_wing.sa, sl_wing.ca, dt);
     // Zone 2: elevon outside the slipstream, free stream.
     const double b2 = std::max(0.0, p_.elevon_span_m - b1);
-    const Coeffs z2 = CurvesOf(free.sa, free.ca, dt);
+    const Coeffs z2 = CurvesOf(free_wing.sa, free_wing.ca, dt);
 
     const double d1 = q1 * c * b1 * z1.cd, l1 = q1 * c * b1 * z1.cl;
     const double d23 = qbar * c * (b2 * z2.cd + b3 * z3.cd);

@@ -25,8 +25,9 @@ SensorReading SensorModel::Sample(const StateVector& x, const Eigen::Vector3d& s
   const Eigen::Vector3d n_acc(Gauss(p_.acc_sigma_mps2), Gauss(p_.acc_sigma_mps2), Gauss(p_.acc_sigma_mps2));
   const Eigen::Vector3d n_gyr(Gauss(p_.gyr_sigma_radps), Gauss(p_.gyr_sigma_radps), Gauss(p_.gyr_sigma_radps));
   const double n_son = Gauss(p_.sonar_sigma_m);
-  z.acc_mps2 = specific_force_b + p_.acc_bias_mps2 + n_acc;                                 // (30)
-  z.gyr_radps = x.segment<3>(StateIndex::kW) + p_.gyr_bias_radps + n_gyr;                 // (31)
+  // (30), (31), with each axis's scale factor (exactly 1 nominally).
+  z.acc_mps2 = p_.acc_scale.cwiseProduct(specific_force_b) + p_.acc_bias_mps2 + n_acc;
+  z.gyr_radps = p_.gyr_scale.cwiseProduct(x.segment<3>(StateIndex::kW)) + p_.gyr_bias_radps + n_gyr;
   bool echo = false;
   const double range = TrueRange(x, &echo);
   z.sonar_timeout = !echo;

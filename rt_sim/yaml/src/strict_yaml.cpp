@@ -170,7 +170,7 @@ std::array<std::array<double, 3>, 3> Value::Matrix3() const {
   return m;
 }
 
-void Value::Fields(const Field* begin, const Field* end) const {
+std::size_t Value::Fields(const Field* begin, const Field* end, bool all_required) const {
   if (!node_.IsMap()) Fail(std::string("expected a map, got ") + Describe(node_));
 
   struct Entry {
@@ -215,6 +215,13 @@ void Value::Fields(const Field* begin, const Field* end) const {
                         "unknown key '" + OneLine(Join(e.key)) + "'" + hint);
     }
   }
+  if (!all_required) {
+    for (const Entry& e : entries) {
+      const Field* f = std::find_if(begin, end, [&](const Field& x) { return e.key == x.key; });
+      f->read(Value(*file_, e.value, Join(e.key), LineOf(e.key_node)));
+    }
+    return entries.size();
+  }
   for (const Field* f = begin; f != end; ++f) {
     const auto it = std::find_if(entries.begin(), entries.end(), [&](const Entry& e) { return e.key == f->key; });
     if (it == entries.end()) {
@@ -222,6 +229,7 @@ void Value::Fields(const Field* begin, const Field* end) const {
     }
     f->read(Value(*file_, it->value, Join(f->key), LineOf(it->key_node)));
   }
+  return entries.size();
 }
 
 void Value::ExpectPlainScalar(const char* what) const {

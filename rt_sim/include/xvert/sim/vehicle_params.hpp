@@ -69,6 +69,16 @@ struct VehicleParams {
   double contact_kp_per_s2 = 100.0;  // k_c,p (the paper's table prints 1/s)
   double contact_kv_per_s = 5.0;     // k_c,v (the paper's table prints 1/s^2)
 
+  // Not in Appendix A, nor keys of config/xvert.yaml: the nominal vehicle
+  // has them at these values, and only a dispersion (dispersion.hpp) moves
+  // them, to give the plant what a real airframe may differ by.
+  // elevon_effectiveness multiplies the deflection the aerodynamic curves
+  // (A1)-(A3) see (a servo linkage or hinge that gives more or less than
+  // commanded); wing_incidence_rad is added to the angle of attack of every
+  // wing zone (a wing set on the fuselage at an angle).
+  double elevon_effectiveness = 1.0;
+  double wing_incidence_rad = 0.0;
+
   // Environment.
   double air_density_kgpm3 = 1.225;  // rho_a (not given in the paper; ARCHITECTURE.md, "Air density")
   double gravity_mps2 = 9.8065;      // g_0
@@ -80,6 +90,10 @@ struct SensorParams {
   double acc_sigma_mps2 = 0.05;
   Eigen::Vector3d gyr_bias_radps = Eigen::Vector3d::Zero();
   double gyr_sigma_radps = 0.03;
+  // Scale factors of the accelerometer and gyroscope axes (1: exact), not in
+  // Table A5 nor config/xvert.yaml; only a dispersion moves them.
+  Eigen::Vector3d acc_scale = Eigen::Vector3d::Ones();
+  Eigen::Vector3d gyr_scale = Eigen::Vector3d::Ones();
   double sonar_bias_m = 0.0;
   double sonar_sigma_m = 0.01;
   // HC-SR04 behaviour: no echo beyond the maximum range or when the beam

@@ -107,9 +107,17 @@ class Value {
   // 'mass_kg'?)" rather than "missing key 'mass_kg'".
   void Fields(std::initializer_list<Field> fields) const { Fields(fields.begin(), fields.end()); }
   void Fields(const std::vector<Field>& fields) const { Fields(fields.data(), fields.data() + fields.size()); }
+  // Reads a map whose keys are some of `fields` (none required; unknown and
+  // duplicate keys rejected as by Fields()), in the order of the file, and
+  // returns how many were present: for files that list a choice, such as
+  // the dispersed parameters of a Monte Carlo campaign.
+  std::size_t SomeFields(const std::vector<Field>& fields) const {
+    return Fields(fields.data(), fields.data() + fields.size(), false);
+  }
 
  private:
-  void Fields(const Field* begin, const Field* end) const;
+  void Fields(const Field* begin, const Field* end) const { (void)Fields(begin, end, true); }
+  std::size_t Fields(const Field* begin, const Field* end, bool all_required) const;
   std::string Join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   // Numbers and booleans must be written plainly: a quoted "0.22" is a
   // string in YAML, and taking it as a number would hide a typing mistake.
