@@ -37,6 +37,7 @@ foreach(app xvert_batch xvert_trim)
   target_compile_definitions(${app} PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
 endforeach()
+target_sources(xvert_batch PRIVATE apps/batch_campaign.cpp)
 
 add_library(xvert_rt_node STATIC node/rt_loop.cpp node/node.cpp)
 target_include_directories(xvert_rt_node PUBLIC node)

@@ -171,6 +171,12 @@ foreach(t frames_reach_reader lockstep_deterministic lockstep_virtual_delay dds_
   set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 
+# xvert_batch's FC vehicle, Monte Carlo and mismatch sweep as a user runs
+# them: no real time, about 40 flights of the benchmark maneuver.
+add_test(NAME integration.batch_monte_carlo
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/batch_monte_carlo.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.batch_monte_carlo PROPERTIES TIMEOUT 300)
+
 # Measure, re-tune, verify (scripts/retune.sh with BNC): about 3.5 minutes
 # of real-time loops and one tuning run.
 add_test(NAME integration.retune_verify

@@ -7,7 +7,9 @@
 // delay in the closed loop; --sweep-delay-ms A:B:STEP flies every constant
 // delay from A to B and writes the metrics against the delay as a CSV.
 // --fc-vehicle gives the flight controller a model of another vehicle than
-// the plant.
+// the plant; --dispersions FILE --samples N flies a Monte Carlo campaign of
+// dispersed plants and --sweep-fc-scale PARAM:LO:HI:N the FC's model scaled
+// against the plant's (batch_campaign.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -21,6 +23,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "batch_campaign.hpp"
 #include "xvert/sim/experiment.hpp"
 #include "xvert/sim/paper_tables.hpp"
 
@@ -124,7 +127,35 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"arrival", "next_frame"}));
   app.add_option("--sweep-delay-ms", sweep_spec,
                  "A:B:STEP: fly each constant link delay from A to B ms and write delay_sweep.csv in --out");
+  xvert::batch::CampaignOptions mc;
+  app.add_option("--dispersions", mc.dispersions_path,
+                 "Monte Carlo: fly --samples plants dispersed as this file says (config/dispersions/*.yaml) with "
+                 "every controller; the FC's model stays the nominal one");
+  app.add_option("--samples", mc.samples, "Monte Carlo: number of dispersed plants (Latin hypercube)")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--sweep-fc-scale", mc.sweep_spec,
+                 "PARAM:LO:HI:N: scale the FC's model entry PARAM (g, inertia, mass) against the plant's by N "
+                 "factors from LO to HI (log-spaced); with --dispersions, over the dispersed plants");
+  app.add_option("--sample-index", mc.sample_index,
+                 "Monte Carlo: fly only this sample (0-based) of the --samples drawn, with every controller, and "
+                 "write its time series and plots")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", mc.threads, "Monte Carlo and sweeps: parallel flights (0: one per core)");
   CLI11_PARSE(app, argc, argv);
+  if (!mc.dispersions_path.empty() && mc.samples == 0) {
+    std::fprintf(stderr, "xvert_batch: --dispersions needs --samples N\n");
+    return 2;
+  }
+  if (mc.dispersions_path.empty() && mc.samples > 0) {
+    std::fprintf(stderr, "xvert_batch: --samples needs --dispersions FILE\n");
+    return 2;
+  }
+  const bool campaign = !mc.dispersions_path.empty() || !mc.sweep_spec.empty();
+  if (campaign && (!sweep_spec.empty() || seeds > 1)) {
+    std::fprintf(stderr, "xvert_batch: --dispersions and --sweep-fc-scale take neither --sweep-delay-ms nor --seeds "
+                         "(each plant has its own noise seed, from --seed)\n");
+    return 2;
+  }
 
   sim::LoadedExperiment e;
   try {
@@ -185,6 +216,17 @@ int main(int argc, char** argv) {
   std::printf("trim: Omega_0 %.3f rad/s (paper %.3f), tau_t0 %.4f (paper %.3f), Omega_max %.3f rad/s (paper %.3f)\n",
               e.trim.omega0_radps, sim::paper::kOmega0, e.trim.tau_t0, sim::paper::kTauT0, e.trim.omega_max_radps,
               sim::paper::kOmegaMax);
+
+  if (campaign) {
+    mc.root = root;
+    mc.out_dir = out_dir;
+    mc.seed = seed;
+    mc.noise = !no_noise;
+    mc.plots = !no_plots;
+    mc.kinds = kinds;
+    mc.path = path;
+    return xvert::batch::RunCampaign(e, cfg, mc);
+  }
 
   struct Outcome {
     ControllerKind kind;
