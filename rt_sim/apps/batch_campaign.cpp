@@ -247,12 +247,12 @@ int RunCampaign(const sim::LoadedExperiment& e, const sim::ExperimentConfig& cfg
   }
 
   // --- The mismatch sweep: each factor on the FC's model entry. ---
-  std::size_t ref = 0;  // the factor nearest 1: the matched model
+  std::size_t ref = 0;  // the factor nearest 1: the FC's model as loaded
   for (std::size_t p = 0; p < factors.size(); ++p)
     if (std::fabs(std::log(factors[p])) < std::fabs(std::log(factors[ref]))) ref = p;
   std::printf("the FC's %s scaled by each factor against the plant's; %s\n", sim::ToString(param),
-              plants.size() > 1 ? "mean and p95 over the plants; ratio: mean RMS_q over the matched model's"
-                                : "ratio: RMS_q over the matched model's");
+              plants.size() > 1 ? "mean and p95 over the plants; ratio: mean RMS_q over that at the factor nearest 1"
+                                : "ratio: RMS_q over that at the factor nearest 1");
   std::printf("  %-5s %7s  %8s %8s %7s   %8s %8s   %s\n", "Cont.", "factor", "RMS_q", "p95", "ratio", "mu", "p95",
               "touched ground");
   const std::string csv = o.out_dir + "/fc_sweep_" + sim::ToString(param) + ".csv";
