@@ -18,12 +18,15 @@ add_library(xvert_sim STATIC
   src/closed_loop.cpp
   src/simulator.cpp
   src/delay_model.cpp
+  src/dispersion.cpp
+  src/statistics.cpp
 )
 target_include_directories(xvert_sim PUBLIC include)
 target_link_libraries(xvert_sim PUBLIC xvert_ctrl Eigen3::Eigen)
 target_compile_options(xvert_sim PRIVATE ${XVERT_WARNINGS})
 
-add_library(xvert_sim_config STATIC config/src/config_io.cpp config/src/experiment.cpp)
+add_library(xvert_sim_config STATIC config/src/config_io.cpp config/src/experiment.cpp config/src/dispersion_io.cpp
+  config/src/campaign.cpp)
 target_include_directories(xvert_sim_config PUBLIC config/include)
 target_link_libraries(xvert_sim_config PUBLIC xvert_sim xvert_ctrl_config xvert_yaml)
 target_compile_options(xvert_sim_config PRIVATE ${XVERT_WARNINGS})
@@ -34,6 +37,7 @@ foreach(app xvert_batch xvert_trim)
   target_compile_definitions(${app} PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
 endforeach()
+target_sources(xvert_batch PRIVATE apps/batch_campaign.cpp)
 
 add_library(xvert_rt_node STATIC node/command_check.cpp node/command_path_watch.cpp node/command_writer_gate.cpp node/rt_loop.cpp node/node.cpp)
 target_include_directories(xvert_rt_node PUBLIC node)

@@ -109,7 +109,7 @@ xvert_add_gtest(rig_config_test SOURCES rig/rig_config_test.cpp LIBS xvert_rig_c
 
 # ---- rt_sim: xvert_sim, xvert_sim_config.
 xvert_add_gtest(rt_sim_metrics_test SOURCES rt_sim/metrics_test.cpp LIBS xvert_sim)
-foreach(name closed_loop command_timeline config_io delay_replay model sensors sonar_fault)
+foreach(name closed_loop command_timeline config_io delay_replay dispersion fc_model model sensors sonar_fault)
   xvert_add_gtest(rt_sim_${name}_test SOURCES rt_sim/${name}_test.cpp LIBS xvert_sim_config)
 endforeach()
 
@@ -187,7 +187,13 @@ endforeach()
 # toolchain.
 add_test(NAME integration.pil_lockstep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/pil_lockstep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(integration.pil_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 6000 RUN_SERIAL TRUE LABELS integration)
+set_tests_properties(integration.pil_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL TRUE LABELS integration)
+
+# xvert_batch's FC vehicle, Monte Carlo and mismatch sweep as a user runs
+# them: no real time, about 40 flights of the benchmark maneuver.
+add_test(NAME integration.batch_monte_carlo
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/batch_monte_carlo.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.batch_monte_carlo PROPERTIES TIMEOUT 300)
 
 # Measure, re-tune, verify (scripts/retune.sh with BNC): about 3.5 minutes
 # of real-time loops and one tuning run.
