@@ -190,6 +190,19 @@ add_test(NAME integration.monitor_live
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/monitor_live.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.monitor_live PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
 
+# A lab of rigs (hil_server/README.md, "A lab of rigs"): three lockstep HITL
+# loops on one domain, each in its own partition, seen by one
+# `xvert_hil_monitor --all`; then the same with discovery through a Fast DDS
+# Discovery Server, in a network namespace without multicast (skips without
+# fastdds-tools or network namespaces). Lockstep on a loaded 2-vCPU host is
+# slow: about 40 s each here.
+foreach(mode multicast discovery_server)
+  add_test(NAME integration.lab_three_rigs_${mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/lab_three_rigs.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+  set_tests_properties(integration.lab_three_rigs_${mode} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE
+                       LABELS integration)
+endforeach()
+
 # A second DDS implementation reads the rig's topics (tests/interop): Cyclone
 # DDS from Debian, cyclonedds-dev (library, CMake package) and
 # cyclonedds-tools (idlc). Without them the test is registered as a skip

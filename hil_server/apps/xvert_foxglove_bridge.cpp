@@ -4,7 +4,7 @@
 // protocol. A DDS subscriber like the monitor: it knows only the domain and
 // the partition, and the rig never waits for it.
 //
-//   xvert_foxglove_bridge [--rig config/rig.yaml] [--domain N] [--partition P]
+//   xvert_foxglove_bridge [--rig config/rig.yaml] [--domain N] [--partition P | --all]
 //                         [--address 0.0.0.0] [--port 8765] [--client-queue-kb 1024]
 //                         [--sndbuf-kb 0] [--duration S] [--report-json FILE]
 //                         [--no-shm] [--peer IP]...
@@ -21,6 +21,15 @@
 // Message timestamps: DDS reception, Unix ns (as MCAP log times). The
 // server also sends Time frames (capability "time") every 100 ms.
 //
+// --all serves every rig of the domain (a lab: one partition per rig, see
+// xvert_hil_monitor --all): the rigs are found through DDS discovery as the
+// monitor finds them (hil::IdentifyRig), and each rig's seven channels are
+// advertised as it is found, under the rig's name:
+// "/<rig>/xvert_sensor_frame", ..., "/<rig>/xvert/attitude_error" (the
+// partition stands in for a rig that announces no name, or one whose name
+// another rig already has). Channel ids: 8 k + 1 .. 8 k + 7 for the k-th
+// rig found (k = 0, 1, ...).
+//
 // Each client has its own bounded queue (--client-queue-kb, hil/foxglove_ws.hpp):
 // a client that reads too slowly loses frames, counted per client in the
 // report; nothing waits for it.
@@ -31,6 +40,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cinttypes>
@@ -52,6 +62,7 @@
 #include "xvert/hil/monitor.hpp"
 #include "xvert/msg/topics.hpp"
 #include "xvert/rig/rig_config.hpp"
+#include "xvert/rt/run_metadata.hpp"  // JsonQuote
 #include "xvert/rt/stop_signal.hpp"
 
 namespace {
@@ -61,7 +72,8 @@ using namespace xvert;  // in a .cpp only
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 constexpr std::int64_t kPollNs = 2'000'000;  // readers drained every 2 ms
 constexpr int kPeriodicDepth = 256;          // 1.28 s at 200 Hz
-constexpr std::uint32_t kAttitudeErrorChannel = 7;
+constexpr std::uint32_t kAttitudeErrorChannel = 7;  // after the six topics' 1..6
+constexpr std::uint32_t kChannelsPerRig = 8;         // --all: rig k's ids are 8 k + 1 .. 8 k + 7
 
 std::int64_t ClockNs(clockid_t id) {
   timespec ts{};
@@ -84,37 +96,98 @@ bool Cdr(const T& sample, std::string* out) {
   return true;
 }
 
-struct Bridge {
-  hil::foxglove::Server* server = nullptr;
-  std::int64_t mono_to_unix_ns = 0;
+// One rig's readers (in its partition) and what the bridge made of them.
+struct RigFeed {
+  std::string label;      // the topic prefix under --all ("" for one rig: the bare topic names)
+  std::string partition;
+  std::uint32_t base = 0;  // channel ids base + 1 .. base + 7
+  std::unique_ptr<dds::Reader<msg::SensorFrame>> frames;
+  std::unique_ptr<dds::Reader<msg::ActuatorCommand>> commands;
+  std::unique_ptr<dds::Reader<msg::VehicleState>> states;
+  std::unique_ptr<dds::Reader<msg::FcTelemetry>> telemetry;
+  std::unique_ptr<dds::Reader<msg::LoopStats>> loop_stats;
+  std::unique_ptr<dds::Reader<msg::LinkStats>> link_stats;
   std::array<std::uint64_t, hil::kMonTopics> taken{};
   std::uint64_t attitude_errors = 0;
   hil::AttitudeErrorTracker attitude;
 
+  // The six readers in `partition` ("": the participant's own).
+  bool Open(dds::Participant& p, const std::string& part, std::string* err) {
+    frames = p.MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, err, kPeriodicDepth, part);
+    if (frames)
+      commands = p.MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, dds::Qos::kPeriodic, err,
+                                                    kPeriodicDepth, part);
+    if (commands)
+      states = p.MakeReader<msg::VehicleState>(msg::topic::kVehicleState, dds::Qos::kPeriodic, err, kPeriodicDepth, part);
+    if (states)
+      telemetry = p.MakeReader<msg::FcTelemetry>(msg::topic::kFcTelemetry, dds::Qos::kPeriodic, err, kPeriodicDepth, part);
+    if (telemetry) loop_stats = p.MakeReader<msg::LoopStats>(msg::topic::kLoopStats, dds::Qos::kStats, err, 0, part);
+    if (loop_stats) link_stats = p.MakeReader<msg::LinkStats>(msg::topic::kLinkStats, dds::Qos::kStats, err, 0, part);
+    return link_stats != nullptr;
+  }
+
+  // Its seven channels, named under the label when there is one.
+  std::vector<hil::foxglove::Channel> Channels() const {
+    const std::string prefix = label.empty() ? "" : "/" + label + "/";
+    std::vector<hil::foxglove::Channel> out;
+    for (std::size_t i = 0; i < hil::kMonTopics; ++i) {
+      const auto t = static_cast<hil::MonTopic>(i);
+      static constexpr const char* kTypes[] = {"xvert::msg::SensorFrame", "xvert::msg::ActuatorCommand",
+                                               "xvert::msg::VehicleState", "xvert::msg::FcTelemetry",
+                                               "xvert::msg::LoopStats", "xvert::msg::LinkStats"};
+      out.push_back({base + static_cast<std::uint32_t>(i + 1), prefix + hil::TopicName(t), "cdr", kTypes[i], "omgidl",
+                     std::string(hil::RigIdlText())});
+    }
+    out.push_back({base + kAttitudeErrorChannel, prefix + std::string(hil::kAttitudeErrorTopic), "json",
+                   std::string(hil::kAttitudeErrorSchemaName), "jsonschema", std::string(hil::kAttitudeErrorSchema)});
+    return out;
+  }
+};
+
+struct Bridge {
+  hil::foxglove::Server* server = nullptr;
+  std::int64_t mono_to_unix_ns = 0;
+
   template <class T>
-  void Drain(dds::Reader<T>& r, hil::MonTopic topic) {
+  void Drain(RigFeed& f, dds::Reader<T>& r, hil::MonTopic topic) {
     T m;
     dds::SampleMeta meta;
     std::string bytes;
     while (r.Take(&m, &meta)) {
       const std::int64_t rx = meta.reception_mono_ns != 0 ? meta.reception_mono_ns : ClockNs(CLOCK_MONOTONIC);
       const auto ts = static_cast<std::uint64_t>(rx + mono_to_unix_ns);
-      ++taken[static_cast<std::size_t>(topic)];
-      if (Cdr(m, &bytes)) server->Publish(static_cast<std::uint32_t>(topic) + 1, ts, std::move(bytes));
-      OnSample(m, ts);
+      ++f.taken[static_cast<std::size_t>(topic)];
+      if (Cdr(m, &bytes)) server->Publish(f.base + static_cast<std::uint32_t>(topic) + 1, ts, std::move(bytes));
+      OnSample(f, m, ts);
     }
   }
   template <class T>
-  void OnSample(const T& m, std::uint64_t ts) {
+  void OnSample(RigFeed& f, const T& m, std::uint64_t ts) {
     std::optional<hil::AttitudeErrorTracker::Error> e;
-    if constexpr (std::is_same_v<T, msg::SensorFrame>) e = attitude.OnFrame(m);
-    if constexpr (std::is_same_v<T, msg::VehicleState>) e = attitude.OnState(m, static_cast<std::int64_t>(ts), 0);
+    if constexpr (std::is_same_v<T, msg::SensorFrame>) e = f.attitude.OnFrame(m);
+    if constexpr (std::is_same_v<T, msg::VehicleState>) e = f.attitude.OnState(m, static_cast<std::int64_t>(ts), 0);
     if (e) {
-      server->Publish(kAttitudeErrorChannel, static_cast<std::uint64_t>(e->time), std::move(e->json));
-      ++attitude_errors;
+      server->Publish(f.base + kAttitudeErrorChannel, static_cast<std::uint64_t>(e->time), std::move(e->json));
+      ++f.attitude_errors;
     }
   }
+  void DrainAll(RigFeed& f) {
+    Drain(f, *f.frames, hil::MonTopic::kSensorFrame);
+    Drain(f, *f.commands, hil::MonTopic::kActuatorCommand);
+    Drain(f, *f.states, hil::MonTopic::kVehicleState);
+    Drain(f, *f.telemetry, hil::MonTopic::kFcTelemetry);
+    Drain(f, *f.loop_stats, hil::MonTopic::kLoopStats);
+    Drain(f, *f.link_stats, hil::MonTopic::kLinkStats);
+  }
 };
+
+std::string TakenJson(const std::array<std::uint64_t, hil::kMonTopics>& taken) {
+  std::string json = "{";
+  for (std::size_t i = 0; i < hil::kMonTopics; ++i)
+    json += std::string(i ? ", " : "") + "\"" + hil::TopicName(static_cast<hil::MonTopic>(i)) +
+            "\": " + std::to_string(taken[i]);
+  return json + "}";
+}
 
 }  // namespace
 
@@ -123,12 +196,13 @@ int main(int argc, char** argv) {
   std::string rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
   std::string partition, qos, report_path, address = "0.0.0.0";
   int domain = -1, port = 8765;
-  bool no_shm = false;
+  bool no_shm = false, all = false;
   double duration_s = 0.0, queue_kb = 1024.0, sndbuf_kb = 0.0;
   std::vector<std::string> peers;
   app.add_option("--rig", rig_path, "rig settings: the default domain, partition, QoS file, transports");
   app.add_option("--domain", domain, "override the rig's DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--partition", partition, "override the rig's DDS partition");
+  app.add_flag("--all", all, "every rig of the domain, found through DDS discovery, under /<rig>/<topic>");
   app.add_option("--qos", qos, "Fast DDS XML profiles (default: the rig's)");
   app.add_option("--address", address, "address to listen on");
   app.add_option("--port", port, "TCP port (0: any free one, printed)")->check(CLI::Range(0, 65535));
@@ -152,7 +226,7 @@ int main(int argc, char** argv) {
     // explicit --partition, even an empty one, is taken as given (and
     // refused below when it is not a plain name).
     const xvert::rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers};
+        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {}};
     xvert::rig::ApplyRigDds(xvert::rig::LoadRig(rig_path), flags, &cfg);
     if (app.count("--partition") > 0) cfg.partition = partition;
     if (const std::string why = dds::PartitionError(cfg.partition); !why.empty())
@@ -162,6 +236,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   cfg.participant_name = "xvert_foxglove_bridge";
+  cfg.rig_name.clear();  // an observer: it announces no rig
+  cfg.track_discovery = all;
   {
     namespace fl = eprosima::fastdds::dds;
     fl::Log::ClearConsumers();
@@ -177,36 +253,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
     return 2;
   }
-  auto frames = participant->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, dds::Qos::kPeriodic, &err, kPeriodicDepth);
-  auto commands = frames ? participant->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand,
-                                                                        dds::Qos::kPeriodic, &err, kPeriodicDepth)
-                         : nullptr;
-  auto states = commands ? participant->MakeReader<msg::VehicleState>(msg::topic::kVehicleState, dds::Qos::kPeriodic,
-                                                                      &err, kPeriodicDepth)
-                         : nullptr;
-  auto telemetry = states ? participant->MakeReader<msg::FcTelemetry>(msg::topic::kFcTelemetry, dds::Qos::kPeriodic,
-                                                                      &err, kPeriodicDepth)
-                          : nullptr;
-  auto loop_stats =
-      telemetry ? participant->MakeReader<msg::LoopStats>(msg::topic::kLoopStats, dds::Qos::kStats, &err) : nullptr;
-  auto link_stats =
-      loop_stats ? participant->MakeReader<msg::LinkStats>(msg::topic::kLinkStats, dds::Qos::kStats, &err) : nullptr;
-  if (!link_stats) {
-    std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
-    return 2;
-  }
-
+  std::vector<std::unique_ptr<RigFeed>> feeds;  // one rig, or with --all every rig found so far
   std::vector<hil::foxglove::Channel> channels;
-  for (std::size_t i = 0; i < hil::kMonTopics; ++i) {
-    const auto t = static_cast<hil::MonTopic>(i);
-    static constexpr const char* kTypes[] = {"xvert::msg::SensorFrame", "xvert::msg::ActuatorCommand",
-                                             "xvert::msg::VehicleState", "xvert::msg::FcTelemetry",
-                                             "xvert::msg::LoopStats", "xvert::msg::LinkStats"};
-    channels.push_back({static_cast<std::uint32_t>(i + 1), hil::TopicName(t), "cdr", kTypes[i], "omgidl",
-                        std::string(hil::RigIdlText())});
+  if (!all) {
+    auto f = std::make_unique<RigFeed>();
+    f->partition = cfg.partition;
+    if (!f->Open(*participant, "", &err)) {
+      std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
+      return 2;
+    }
+    channels = f->Channels();
+    feeds.push_back(std::move(f));
   }
-  channels.push_back({kAttitudeErrorChannel, std::string(hil::kAttitudeErrorTopic), "json",
-                      std::string(hil::kAttitudeErrorSchemaName), "jsonschema", std::string(hil::kAttitudeErrorSchema)});
 
   hil::foxglove::ServerOptions so;
   so.address = address;
@@ -218,8 +276,40 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
     return 2;
   }
-  std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (partition %s, domain %d)\n", address.c_str(),
-               unsigned(server.port()), cfg.partition.c_str(), cfg.domain_id);
+  if (all)
+    std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (every rig of domain %d)\n", address.c_str(),
+                 unsigned(server.port()), cfg.domain_id);
+  else
+    std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (partition %s, domain %d)\n", address.c_str(),
+                 unsigned(server.port()), cfg.partition.c_str(), cfg.domain_id);
+
+  // --all: a new rig's readers and channels as soon as DDS discovery shows
+  // one (the monitor's rule, hil::IdentifyRig), checked every 100 ms.
+  std::vector<std::string> labels;
+  auto discover = [&] {
+    for (const std::string& p : participant->DiscoveredPartitions()) {
+      if (p == cfg.partition || !dds::PartitionError(p).empty()) continue;
+      if (std::any_of(feeds.begin(), feeds.end(), [&](const auto& f) { return f->partition == p; })) continue;
+      std::vector<hil::PeerInfo> in_partition;
+      for (const dds::DiscoveredParticipant& d : participant->Discovered(p))
+        in_partition.push_back({d.name, d.guid_prefix, d.rig, d.writes, d.reads});
+      const hil::RigIdentity id = hil::IdentifyRig(in_partition);
+      if (!id.is_rig) continue;
+      auto f = std::make_unique<RigFeed>();
+      f->partition = p;
+      f->label = hil::LabRigLabel(id, p, labels);
+      f->base = kChannelsPerRig * static_cast<std::uint32_t>(feeds.size());
+      if (!f->Open(*participant, p, &err)) {
+        std::fprintf(stderr, "xvert_foxglove_bridge: rig in partition '%s': %s\n", p.c_str(), err.c_str());
+        continue;
+      }
+      server.Advertise(f->Channels());
+      std::fprintf(stderr, "xvert_foxglove_bridge: rig '%s' (partition %s) on /%s/...\n", id.name.c_str(), p.c_str(),
+                   f->label.c_str());
+      labels.push_back(f->label);
+      feeds.push_back(std::move(f));
+    }
+  };
 
   Bridge b;
   b.server = &server;
@@ -228,14 +318,14 @@ int main(int argc, char** argv) {
   const double cpu0 = CpuSeconds();
   const std::int64_t end = duration_s > 0.0 ? start + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
   auto drain = [&] {
-    b.Drain(*frames, hil::MonTopic::kSensorFrame);
-    b.Drain(*commands, hil::MonTopic::kActuatorCommand);
-    b.Drain(*states, hil::MonTopic::kVehicleState);
-    b.Drain(*telemetry, hil::MonTopic::kFcTelemetry);
-    b.Drain(*loop_stats, hil::MonTopic::kLoopStats);
-    b.Drain(*link_stats, hil::MonTopic::kLinkStats);
+    for (auto& f : feeds) b.DrainAll(*f);
   };
+  std::int64_t next_discovery = start;
   while (!stop.load() && ClockNs(CLOCK_MONOTONIC) < end) {
+    if (all && ClockNs(CLOCK_MONOTONIC) >= next_discovery) {
+      discover();
+      next_discovery = ClockNs(CLOCK_MONOTONIC) + 100'000'000;
+    }
     drain();
     const timespec ts{0, kPollNs};
     nanosleep(&ts, nullptr);
@@ -244,11 +334,20 @@ int main(int argc, char** argv) {
   const double wall = double(ClockNs(CLOCK_MONOTONIC) - start) * 1e-9, cpu = CpuSeconds() - cpu0;
   server.Stop();
 
-  std::string json = "{\n  \"published\": " + std::to_string(server.published()) + ",\n  \"taken\": {";
-  for (std::size_t i = 0; i < hil::kMonTopics; ++i)
-    json += std::string(i ? ", " : "") + "\"" + hil::TopicName(static_cast<hil::MonTopic>(i)) +
-            "\": " + std::to_string(b.taken[i]);
-  json += "},\n  \"attitude_errors\": " + std::to_string(b.attitude_errors) + ",\n  \"clients\": [";
+  std::array<std::uint64_t, hil::kMonTopics> taken{};
+  std::uint64_t attitude_errors = 0;
+  std::string rigs_json;
+  for (const auto& f : feeds) {
+    for (std::size_t i = 0; i < hil::kMonTopics; ++i) taken[i] += f->taken[i];
+    attitude_errors += f->attitude_errors;
+    rigs_json += std::string(rigs_json.empty() ? "" : ",") + "\n    {\"label\": " + rt::JsonQuote(f->label) +
+                 ", \"partition\": " + rt::JsonQuote(f->partition) + ", \"first_channel\": " +
+                 std::to_string(f->base + 1) + ", \"taken\": " + TakenJson(f->taken) +
+                 ", \"attitude_errors\": " + std::to_string(f->attitude_errors) + "}";
+  }
+  std::string json = "{\n  \"published\": " + std::to_string(server.published()) + ",\n  \"taken\": " +
+                     TakenJson(taken) + ",\n  \"rigs\": [" + rigs_json + "\n  ],\n  \"attitude_errors\": " +
+                     std::to_string(attitude_errors) + ",\n  \"clients\": [";
   const auto clients = server.Clients();
   for (std::size_t i = 0; i < clients.size(); ++i) {
     const auto& c = clients[i];

@@ -10,7 +10,17 @@
 // printed at once (and the once-a-second rhythm restarts from it), so an FC
 // that stops answering shows within fc_silent_ms + 0.1 s.
 //
-//   xvert_hil_monitor [--rig config/rig.yaml] [--domain N] [--partition P]
+// --all watches every rig of the domain instead of one partition: a lab of
+// rigs shares one DDS domain, one partition per rig. The partitions come
+// from DDS's own discovery data (each writer and reader announces its
+// partitions), a partition is a rig's when the rig's own processes write in
+// it (hil::IdentifyRig), and its name is the one they announce in their
+// participant's USER_DATA (config/rig.yaml `name`, or --rig-name). Each rig
+// found gets readers of its own in its partition; the page is one line per
+// rig (rate, steps, RTT p99, replies lost, loop overruns, FC verdict), --json
+// one object per rig per second, as for one rig, with its "rig" name.
+//
+//   xvert_hil_monitor [--rig config/rig.yaml] [--domain N] [--partition P | --all]
 //                     [--json] [--record DIR] [--duration S] [--no-shm] [--peer IP]...
 //                     [--record-mcap FILE [--mcap-max-mb M] [--mcap-max-s S] [--latency-log CSV]]
 //
@@ -169,7 +179,7 @@ class Recorder {
   std::atomic<bool> write_failed_{false};
 };
 
-// The six readers, drained into the aggregator (and the recorder).
+// The six readers of one rig, drained into its aggregator (and the recorder).
 struct Readers {
   std::unique_ptr<dds::Reader<msg::SensorFrame>> frames;
   std::unique_ptr<dds::Reader<msg::ActuatorCommand>> commands;
@@ -185,9 +195,37 @@ struct Readers {
 };
 
 template <class T>
-std::unique_ptr<dds::Reader<T>> MakeReader(dds::Participant& p, int depth, std::string* err) {
-  return p.MakeReader<T>(dds::MsgTraits<T>::kTopic, dds::MsgTraits<T>::kQos, err, depth);
+std::unique_ptr<dds::Reader<T>> MakeReader(dds::Participant& p, int depth, const std::string& partition,
+                                           std::string* err) {
+  return p.MakeReader<T>(dds::MsgTraits<T>::kTopic, dds::MsgTraits<T>::kQos, err, depth, partition);
 }
+
+// The six readers in `partition` (the participant's own when empty).
+bool MakeReaders(dds::Participant& p, const std::string& partition, Readers* r, std::string* err) {
+  r->frames = MakeReader<msg::SensorFrame>(p, kPeriodicDepth, partition, err);
+  if (r->frames) r->commands = MakeReader<msg::ActuatorCommand>(p, kPeriodicDepth, partition, err);
+  if (r->commands) r->states = MakeReader<msg::VehicleState>(p, kPeriodicDepth, partition, err);
+  if (r->states) r->telemetry = MakeReader<msg::FcTelemetry>(p, kPeriodicDepth, partition, err);
+  if (r->telemetry) r->loop_stats = MakeReader<msg::LoopStats>(p, 0, partition, err);
+  if (r->loop_stats) r->link_stats = MakeReader<msg::LinkStats>(p, 0, partition, err);
+  return r->link_stats != nullptr;
+}
+
+std::vector<hil::PeerInfo> Peers(const dds::Participant& p, const std::string& partition) {
+  std::vector<hil::PeerInfo> out;
+  for (const dds::DiscoveredParticipant& d : p.Discovered(partition))
+    out.push_back({d.name, d.guid_prefix, d.rig, d.writes, d.reads});
+  return out;
+}
+
+// One rig watched: its partition and name, its readers, its figures.
+struct RigWatch {
+  hil::MonitorContext ctx;
+  Readers readers;
+  hil::MonitorAggregator agg;
+  hil::SourceVerdict sim_v, fc_v;
+  RigWatch(const hil::MonitorConfig& c, std::int64_t start_ns) : agg(c, start_ns) {}
+};
 
 hil::McapRecorder* g_mcap = nullptr;  // --record-mcap
 
@@ -231,13 +269,14 @@ int main(int argc, char** argv) {
   std::string rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
   std::string partition, record_dir, qos, mcap_path, latency_log;
   int domain = -1;
-  bool json = false, no_shm = false;
+  bool json = false, no_shm = false, all = false;
   double mcap_max_mb = 0.0, mcap_max_s = 0.0;
   double duration_s = 0.0, fc_silent_ms = 250.0;
   std::vector<std::string> peers;
   app.add_option("--rig", rig_path, "rig settings: the default domain, partition, QoS file, transports");
   app.add_option("--domain", domain, "override the rig's DDS domain")->check(CLI::Range(0, 232));
   app.add_option("--partition", partition, "override the rig's DDS partition");
+  app.add_flag("--all", all, "every rig of the domain (found through DDS discovery), one line (or JSON object) per rig");
   app.add_option("--qos", qos, "Fast DDS XML profiles (default: the rig's)");
   app.add_flag("--json", json, "one JSON object per line, once a second (and at once when a verdict changes)");
   app.add_option("--record", record_dir, "write every sample of every topic to DIR/<topic>.csv (DIR must exist)");
@@ -265,7 +304,7 @@ int main(int argc, char** argv) {
     // explicit --partition, even an empty one, is taken as given (and
     // refused below when it is not a plain name).
     const rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers};
+        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {}};
     rig::ApplyRigDds(rig::LoadRig(rig_path), flags, &cfg);
     if (app.count("--partition") > 0) cfg.partition = partition;
     if (const std::string why = dds::PartitionError(cfg.partition); !why.empty())
@@ -276,6 +315,11 @@ int main(int argc, char** argv) {
   }
   cfg.participant_name = "xvert_hil_monitor";
   cfg.track_discovery = true;
+  cfg.rig_name.clear();  // an observer: it announces no rig
+  if (all && (!record_dir.empty() || !mcap_path.empty())) {
+    std::fprintf(stderr, "xvert_hil_monitor: --all shows the rigs; record one rig at a time (--partition P --record...)\n");
+    return 2;
+  }
   hil::MonitorConfig mcfg;
   mcfg.fc_silent_after_ns = static_cast<std::int64_t>(fc_silent_ms * 1e6);
   mcfg.stream_silent_after_ns = std::max(mcfg.stream_silent_after_ns, mcfg.fc_silent_after_ns);
@@ -329,56 +373,107 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
     return 2;
   }
-  Readers r;
-  r.frames = MakeReader<msg::SensorFrame>(*participant, kPeriodicDepth, &err);
-  if (r.frames) r.commands = MakeReader<msg::ActuatorCommand>(*participant, kPeriodicDepth, &err);
-  if (r.commands) r.states = MakeReader<msg::VehicleState>(*participant, kPeriodicDepth, &err);
-  if (r.states) r.telemetry = MakeReader<msg::FcTelemetry>(*participant, kPeriodicDepth, &err);
-  if (r.telemetry) r.loop_stats = MakeReader<msg::LoopStats>(*participant, 0, &err);
-  if (r.loop_stats) r.link_stats = MakeReader<msg::LinkStats>(*participant, 0, &err);
-  if (!r.link_stats) {
-    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
-    return 2;
-  }
-
   const bool tty = isatty(STDOUT_FILENO) == 1;
   const std::int64_t start = MonoNs();
   const std::int64_t end = duration_s > 0.0 ? start + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
-  hil::MonitorAggregator agg(mcfg, start);
-  hil::MonitorContext ctx;
-  ctx.domain_id = cfg.domain_id;
-  ctx.partition = cfg.partition;
+  // One rig (its partition), or with --all every rig found so far.
+  std::vector<std::unique_ptr<RigWatch>> rigs;
+  if (!all) {
+    auto w = std::make_unique<RigWatch>(mcfg, start);
+    w->ctx.domain_id = cfg.domain_id;
+    w->ctx.partition = cfg.partition;
+    if (!MakeReaders(*participant, "", &w->readers, &err)) {
+      std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+      return 2;
+    }
+    rigs.push_back(std::move(w));
+  }
+  // --all: the partitions DDS discovery has named, each a rig's once the
+  // rig's own processes write in it; readers of its own for each new one.
+  auto discover = [&](std::int64_t now) {
+    for (const std::string& p : participant->DiscoveredPartitions()) {
+      if (p == cfg.partition || !dds::PartitionError(p).empty()) continue;  // ours, or one we cannot join
+      if (std::any_of(rigs.begin(), rigs.end(), [&](const auto& w) { return w->ctx.partition == p; })) continue;
+      const hil::RigIdentity id = hil::IdentifyRig(Peers(*participant, p));
+      if (!id.is_rig) continue;
+      auto w = std::make_unique<RigWatch>(mcfg, now);
+      w->ctx.domain_id = cfg.domain_id;
+      w->ctx.partition = p;
+      w->ctx.rig = id.name;
+      if (!MakeReaders(*participant, p, &w->readers, &err)) {
+        std::fprintf(stderr, "xvert_hil_monitor: rig in partition '%s': %s\n", p.c_str(), err.c_str());
+        continue;
+      }
+      std::fprintf(stderr, "xvert_hil_monitor: rig '%s' found in partition '%s'\n", id.name.c_str(), p.c_str());
+      rigs.push_back(std::move(w));
+    }
+  };
 
-  auto report = [&](std::int64_t now, const char* event) {
-    hil::MonitorSnapshot s = agg.Snapshot(now);
-    const auto matched = r.Matched();
+  // The figures of one rig now; its window restarts.
+  auto snapshot = [&](RigWatch& w, std::int64_t now) {
+    hil::MonitorSnapshot s = w.agg.Snapshot(now);
+    const auto matched = w.readers.Matched();
     for (std::size_t i = 0; i < hil::kMonTopics; ++i) s.streams[i].writers = matched[i];
-    ctx.peers.clear();
-    for (const dds::DiscoveredParticipant& d : participant->Discovered())
-      ctx.peers.push_back({d.name, d.guid_prefix, d.writes, d.reads});
+    w.ctx.peers = Peers(*participant, w.ctx.partition);
+    if (const hil::RigIdentity id = hil::IdentifyRig(w.ctx.peers); !id.name.empty()) w.ctx.rig = id.name;
+    w.agg.CloseWindow(now);
+    return s;
+  };
+  auto report_one = [&](RigWatch& w, std::int64_t now, const char* event) {
+    const hil::MonitorSnapshot s = snapshot(w, now);
     if (json) {
-      std::printf("%s\n", hil::MonitorJson(ctx, s, event).c_str());
+      std::printf("%s\n", hil::MonitorJson(w.ctx, s, event).c_str());
     } else {
       if (tty) std::fputs("\033[H\033[2J", stdout);
-      std::printf("%s\n", hil::FormatMonitor(ctx, s).c_str());
+      std::printf("%s\n", hil::FormatMonitor(w.ctx, s).c_str());
+    }
+  };
+  auto report = [&](std::int64_t now, const char* event) {
+    if (!all) {
+      report_one(*rigs.front(), now, event);
+    } else if (json) {
+      for (auto& w : rigs) std::printf("%s\n", hil::MonitorJson(w->ctx, snapshot(*w, now), event).c_str());
+    } else {
+      std::vector<RigWatch*> order;
+      for (auto& w : rigs) order.push_back(w.get());
+      std::sort(order.begin(), order.end(), [](const RigWatch* a, const RigWatch* b) {
+        return a->ctx.rig != b->ctx.rig ? a->ctx.rig < b->ctx.rig : a->ctx.partition < b->ctx.partition;
+      });
+      if (tty) std::fputs("\033[H\033[2J", stdout);
+      std::printf("xvert hil_monitor --all   domain %d   t %.1f s   rigs %zu\n\n%s\n", cfg.domain_id,
+                  double(now - start) * 1e-9, rigs.size(), hil::LabHeader().c_str());
+      for (RigWatch* w : order) std::printf("%s\n", hil::FormatLabLine(w->ctx, snapshot(*w, now)).c_str());
+      std::printf("\n");
     }
     std::fflush(stdout);
-    agg.CloseWindow(now);
   };
 
   std::int64_t next_report = start + kReportNs, next_check = start + kCheckNs;
-  hil::SourceVerdict sim_v = agg.Simulator(start), fc_v = agg.Fc(start);
+  if (all) discover(start);
+  for (auto& w : rigs) {
+    w->sim_v = w->agg.Simulator(start);
+    w->fc_v = w->agg.Fc(start);
+  }
   for (;;) {
     const std::int64_t now = MonoNs();
     if (stop.load() || now >= end) break;
-    DrainAll(r, agg, recorder.get());
+    for (auto& w : rigs) DrainAll(w->readers, w->agg, recorder.get());
     if (now >= next_check) {
       next_check = now + kCheckNs;
-      const hil::SourceVerdict s = agg.Simulator(now), f = agg.Fc(now);
-      const bool changed = SilenceChanged(sim_v, s) || SilenceChanged(fc_v, f);
-      sim_v = s;
-      fc_v = f;
-      if (changed) {
+      if (all) discover(now);
+      bool changed = false;
+      for (auto& w : rigs) {
+        const hil::SourceVerdict s = w->agg.Simulator(now), f = w->agg.Fc(now);
+        const bool this_changed = SilenceChanged(w->sim_v, s) || SilenceChanged(w->fc_v, f);
+        w->sim_v = s;
+        w->fc_v = f;
+        if (this_changed && all && json) {
+          report_one(*w, now, "change");  // that rig's line, at once
+          std::fflush(stdout);
+        }
+        changed = changed || this_changed;
+      }
+      if (changed && !(all && json)) {
         report(now, "change");
         next_report = now + kReportNs;
       }
@@ -390,7 +485,7 @@ int main(int argc, char** argv) {
     }
     SleepNs(kPollNs);
   }
-  DrainAll(r, agg, recorder.get());
+  for (auto& w : rigs) DrainAll(w->readers, w->agg, recorder.get());
   report(MonoNs(), "final");
 
   int rc = 0;

@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "stop after this many seconds (0: until SIGINT/SIGTERM)");
   app.add_option("--domain", domain, "override the rig's DDS domain");
   app.add_option("--partition", partition, "override the rig's DDS partition");
+  std::string rig_name;
+  app.add_option("--rig-name", rig_name, "override the rig's name (announced in DDS discovery; a lab's monitor shows it)");
   app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS");
   app.add_option("--peer", peers, "DDS unicast discovery peer (repeatable)");
   app.add_option("--cpu", cpu, "pin the server's threads (default: the rig's dds_cpu)");
@@ -76,14 +78,15 @@ int main(int argc, char** argv) {
     // explicit --partition, even an empty one, is taken as given (and
     // refused below when it is not a plain name).
     const xvert::rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers};
+        .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers,
+        .rig_name = rig_name};
     xvert::rig::ApplyRigDds(rig, flags, &o.dds);
     if (app.count("--partition") > 0) o.dds.partition = partition;
     if (const std::string why = xvert::dds::PartitionError(o.dds.partition); !why.empty())
       throw std::runtime_error((app.count("--partition") > 0 ? std::string("--partition") : rig_path) + ": " + why);
     o.dds.participant_name = "xvert_hil_server";
     o.cpu = cpu >= -1 ? cpu : rig.dds_cpu;
-    o.rig_name = rig.name;
+    o.rig_name = o.dds.rig_name;
     o.rate_hz = rig.rate_hz;
     // The FC link from the rig's fc_link section, unless a flag says otherwise.
     if (app.count("--transport") == 0) transport = rig.fc_transport;

@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <random>
+#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -86,7 +87,7 @@ struct Server::Impl {
   ServerOptions o;
   WsServer ws;
   std::vector<Channel> channels;
-  std::map<std::uint32_t, const Channel*> by_id;
+  std::set<std::uint32_t> ids;  // of `channels`
   std::thread thread;
   std::map<Hdl, Client, std::owner_less<Hdl>> clients;  // I/O thread only
   std::unique_ptr<asio::steady_timer> time_timer, stop_timer;
@@ -183,7 +184,7 @@ struct Server::Impl {
         }
         const auto sub = s["id"].get<std::uint32_t>();
         const auto ch = s["channelId"].get<std::uint32_t>();
-        if (!by_id.count(ch)) {
+        if (!ids.count(ch)) {
           Status(h, 2, "subscribe: no channel " + std::to_string(ch));
         } else if (c.subscriptions.count(sub)) {
           Status(h, 2, "subscribe: subscription id " + std::to_string(sub) + " is in use");
@@ -226,7 +227,7 @@ Server::~Server() { Stop(); }
 bool Server::Start(std::vector<Channel> channels, std::string* error) {
   Impl& m = *impl_;
   m.channels = std::move(channels);
-  for (const Channel& c : m.channels) m.by_id[c.id] = &c;
+  for (const Channel& c : m.channels) m.ids.insert(c.id);
   std::random_device rd;
   char sid[32];
   std::snprintf(sid, sizeof sid, "%08x%08x", rd(), rd());
@@ -316,6 +317,23 @@ void Server::Stop() {
   // Connections whose close handshake did not complete are gone with the I/O thread.
   std::lock_guard<std::mutex> lock(m.stats_mu);
   for (ClientStats& s : m.stats) s.open = false;
+}
+
+void Server::Advertise(std::vector<Channel> more) {
+  Impl& m = *impl_;
+  if (!m.running.load()) return;
+  auto add = std::make_shared<std::vector<Channel>>(std::move(more));
+  asio::post(m.ws.get_io_service(), [this, add] {
+    Impl& i = *impl_;
+    std::vector<Channel> fresh;
+    for (Channel& c : *add)
+      if (i.ids.insert(c.id).second) fresh.push_back(c);
+    if (fresh.empty()) return;
+    i.channels.insert(i.channels.end(), fresh.begin(), fresh.end());
+    const std::string a = AdvertiseJson(fresh);
+    websocketpp::lib::error_code ec;
+    for (auto& [h, c] : i.clients) i.ws.send(h, a, websocketpp::frame::opcode::text, ec);
+  });
 }
 
 std::vector<ClientStats> Server::Clients() const {

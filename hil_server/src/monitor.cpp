@@ -340,10 +340,89 @@ void MonitorAggregator::CloseWindow(std::int64_t now_ns) {
   att_fc_ = {};
 }
 
+RigIdentity IdentifyRig(const std::vector<PeerInfo>& peers) {
+  static constexpr std::array<const char*, 3> kSimulatorTopics = {"xvert_sensor_frame", "xvert_vehicle_state",
+                                                                  "xvert_loop_stats"};
+  static constexpr std::array<const char*, 2> kServerTopics = {"xvert_actuator_command", "xvert_link_stats"};
+  auto writes_any = [](const PeerInfo& p, const auto& topics) {
+    for (const auto& w : p.writes)
+      for (const char* t : topics)
+        if (w == t) return true;
+    return false;
+  };
+  RigIdentity id;
+  std::string server_name;
+  for (const PeerInfo& p : peers) {
+    if (writes_any(p, kSimulatorTopics)) {
+      id.is_rig = true;
+      if (id.name.empty()) id.name = p.rig;
+    } else if (writes_any(p, kServerTopics)) {
+      id.is_rig = true;
+      if (server_name.empty()) server_name = p.rig;
+    }
+  }
+  if (id.name.empty()) id.name = server_name;
+  return id;
+}
+
+std::string LabRigLabel(const RigIdentity& rig, const std::string& partition, const std::vector<std::string>& taken) {
+  if (rig.name.empty() || std::find(taken.begin(), taken.end(), rig.name) != taken.end()) return partition;
+  return rig.name;
+}
+
+std::string LabHeader() {
+  std::string out;
+  Append(&out, "%-16s %-22s %9s %9s %18s %17s %9s  %s", "rig", "partition", "rate [Hz]", "steps",
+         "RTT p99 1s/all[us]", "lost", "overruns", "FC");
+  return out;
+}
+
+std::string FormatLabLine(const MonitorContext& c, const MonitorSnapshot& s) {
+  std::string out;
+  const StreamFigures& frames = s.streams[Index(MonTopic::kSensorFrame)];
+  Append(&out, "%-16s %-22s %9.1f", c.rig.empty() ? "-" : c.rig.c_str(), c.partition.c_str(), frames.rate_hz);
+  if (s.have_loop)
+    Append(&out, " %9" PRIu64, static_cast<std::uint64_t>(s.loop.steps()));
+  else
+    Append(&out, " %9s", "-");
+  if (s.have_link) {
+    const msg::LinkStats& l = s.link;
+    Append(&out, " %8.0f / %7.0f", Us(l.rtt_window().p99_ns()), Us(l.rtt_total().p99_ns()));
+    const auto sent = static_cast<std::uint64_t>(l.frames_sent());
+    const auto lost = static_cast<std::uint64_t>(l.replies_lost());
+    char share[32];
+    std::snprintf(share, sizeof share, "(%.2f %%)", sent > 0 ? 100.0 * double(lost) / double(sent) : 0.0);
+    Append(&out, " %7" PRIu64 " %-9s", lost, share);
+  } else {
+    Append(&out, " %18s %17s", "-", "-");
+  }
+  if (s.have_loop)
+    Append(&out, " %9" PRIu64, static_cast<std::uint64_t>(s.loop.overruns()));
+  else
+    Append(&out, " %9s", "-");
+  switch (s.fc.state) {
+    case Liveness::kNeverSeen:
+      out += "  none";
+      break;
+    case Liveness::kAlive:
+      out += "  answering";
+      break;
+    case Liveness::kIdle:
+      out += "  idle";
+      break;
+    case Liveness::kSilent:
+      Append(&out, "  NOT ANSWERING for %.1f s", double(s.fc.silent_for_ns) * 1e-9);
+      break;
+  }
+  if (s.simulator.state == Liveness::kSilent) Append(&out, "; simulator SILENT for %.1f s", double(s.simulator.silent_for_ns) * 1e-9);
+  return out;
+}
+
 std::string FormatMonitor(const MonitorContext& c, const MonitorSnapshot& s) {
   std::string out;
-  Append(&out, "xvert hil_monitor   domain %d   partition %s   t %.1f s", c.domain_id, c.partition.c_str(),
-         double(s.elapsed_ns) * 1e-9);
+  Append(&out, "xvert hil_monitor   domain %d   partition %s", c.domain_id, c.partition.c_str());
+  if (!c.rig.empty()) Append(&out, "   rig %s", c.rig.c_str());
+  Append(&out, "   t %.1f s", double(s.elapsed_ns) * 1e-9);
   if (s.have_run) Append(&out, "   run %u", s.run_id);
   out += "\n\n";
   Append(&out, "  %-24s %10s %9s %10s %7s %7s %8s\n", "topic", "rate [Hz]", "total", "age [ms]", "gaps", "ooo",
@@ -445,6 +524,7 @@ std::string MonitorJson(const MonitorContext& c, const MonitorSnapshot& s, const
   Append(&out, "{\"event\": \"%s\", \"t_s\": %.3f, \"window_s\": %.3f, \"domain\": %d, \"partition\": ", event,
          double(s.elapsed_ns) * 1e-9, double(s.window_ns) * 1e-9, c.domain_id);
   out += rt::JsonQuote(c.partition);
+  out += ", \"rig\": " + (c.rig.empty() ? std::string("null") : rt::JsonQuote(c.rig));
   if (s.have_run)
     Append(&out, ", \"run_id\": %u", s.run_id);
   else
@@ -518,6 +598,7 @@ std::string MonitorJson(const MonitorContext& c, const MonitorSnapshot& s, const
   for (std::size_t i = 0; i < c.peers.size(); ++i) {
     const PeerInfo& p = c.peers[i];
     out += (i ? ", " : "") + std::string("{\"name\": ") + rt::JsonQuote(p.name) + ", \"id\": " + rt::JsonQuote(p.id) +
+           ", \"rig\": " + (p.rig.empty() ? std::string("null") : rt::JsonQuote(p.rig)) +
            ", \"writes\": " + JsonStrings(p.writes) + ", \"reads\": " + JsonStrings(p.reads) + "}";
   }
   out += "]}";

@@ -104,6 +104,9 @@ void Fields(const msg::LoopStats& m, V& v) {
   v("compute_total", m.compute_total());
   v("command_age_hist", m.command_age_hist());
   v("no_command_steps", m.no_command_steps());
+  v("loop_delay_total", m.loop_delay_total());
+  v("apply_mode", m.apply_mode());  // 0 at arrival, 1 at the next frame
+  v("commands_stale", m.commands_stale());
 }
 
 template <class V>

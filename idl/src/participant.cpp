@@ -8,6 +8,7 @@
 #include <charconv>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <mutex>
@@ -29,6 +30,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/builtin/data/ParticipantProxyData.h>
 #include <fastdds/rtps/builtin/data/ReaderProxyData.h>
 #include <fastdds/rtps/builtin/data/WriterProxyData.h>
@@ -180,7 +182,7 @@ namespace detail {
 // taken (status mask none), so no reader's or writer's status is stolen.
 class DiscoveryListener final : public fdds::DomainParticipantListener {
  public:
-  explicit DiscoveryListener(std::string partition) : partition_(std::move(partition)) {}
+  DiscoveryListener() = default;
 
   void on_participant_discovery(fdds::DomainParticipant* self, frtps::ParticipantDiscoveryInfo&& info) override {
     if (self && info.info.m_guid.guidPrefix == self->guid().guidPrefix) return;
@@ -188,9 +190,13 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
     std::lock_guard<std::mutex> lock(mutex_);
     switch (info.status) {
       case frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
-      case frtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT:
-        participants_[key].name = info.info.m_participantName.to_string();
+      case frtps::ParticipantDiscoveryInfo::CHANGED_QOS_PARTICIPANT: {
+        Remote& r = participants_[key];
+        r.name = info.info.m_participantName.to_string();
+        const auto& bytes = info.info.m_userData.data_vec();
+        r.rig = RigNameFromUserData(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
         break;
+      }
       case frtps::ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
       case frtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
         participants_.erase(key);
@@ -208,13 +214,15 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
                info.status == frtps::ReaderDiscoveryInfo::REMOVED_READER);
   }
 
-  std::vector<DiscoveredParticipant> Snapshot() const {
+  // The participants with endpoints in `partition`, and those endpoints.
+  std::vector<DiscoveredParticipant> Snapshot(std::string_view partition) const {
     std::vector<DiscoveredParticipant> out;
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [prefix, p] : participants_) {
-      if (p.endpoints.empty()) continue;  // another rig's, or not yet announced
-      DiscoveredParticipant d{p.name, prefix, {}, {}};
-      for (const auto& [guid, e] : p.endpoints) (e.writer ? d.writes : d.reads).push_back(e.topic);
+      DiscoveredParticipant d{p.name, prefix, p.rig, {}, {}};
+      for (const auto& [guid, e] : p.endpoints)
+        if (In(e.partitions, partition)) (e.writer ? d.writes : d.reads).push_back(e.topic);
+      if (d.writes.empty() && d.reads.empty()) continue;  // another rig's, or not yet announced
       for (auto* v : {&d.writes, &d.reads}) {
         std::sort(v->begin(), v->end());
         v->erase(std::unique(v->begin(), v->end()), v->end());
@@ -227,15 +235,33 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
     return out;
   }
 
+  std::vector<std::string> Partitions() const {
+    std::vector<std::string> out;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [prefix, p] : participants_)
+      for (const auto& [guid, e] : p.endpoints) out.insert(out.end(), e.partitions.begin(), e.partitions.end());
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+
  private:
   struct Endpoint {
     std::string topic;
+    std::vector<std::string> partitions;  // as announced; empty: the default partition
     bool writer = false;
   };
   struct Remote {
     std::string name;
+    std::string rig;
     std::map<std::string, Endpoint> endpoints;  // by entity id
   };
+
+  // An endpoint with no partition is in the default one, "".
+  static bool In(const std::vector<std::string>& partitions, std::string_view partition) {
+    if (partitions.empty()) return partition.empty();
+    return std::find(partitions.begin(), partitions.end(), partition) != partitions.end();
+  }
 
   static std::string Hex(const frtps::GuidPrefix_t& p) {
     static constexpr char kDigits[] = "0123456789abcdef";
@@ -248,22 +274,19 @@ class DiscoveryListener final : public fdds::DomainParticipantListener {
   }
   void OnEndpoint(const frtps::GUID_t& guid, std::string topic, const std::vector<std::string>& partitions,
                   bool writer, bool removed) {
-    const bool here = partitions.empty() ? partition_.empty()
-                                         : std::find(partitions.begin(), partitions.end(), partition_) != partitions.end();
     const std::string key = Hex(guid.guidPrefix);
     char id[16];
     std::snprintf(id, sizeof id, "%02x%02x%02x%02x", guid.entityId.value[0], guid.entityId.value[1],
                   guid.entityId.value[2], guid.entityId.value[3]);
     std::lock_guard<std::mutex> lock(mutex_);
     Remote& r = participants_[key];  // an endpoint may be reported before its participant's name
-    if (removed || !here) {
+    if (removed) {
       r.endpoints.erase(id);
     } else {
-      r.endpoints[id] = {std::move(topic), writer};
+      r.endpoints[id] = {std::move(topic), partitions, writer};
     }
   }
 
-  const std::string partition_;
   mutable std::mutex mutex_;
   std::map<std::string, Remote> participants_;  // by GUID prefix
 };
@@ -278,8 +301,31 @@ struct ParticipantImpl {
   // Outlives `participant` (deleted in the destructor's body, before members).
   std::unique_ptr<DiscoveryListener> discovery;
 
-  std::mutex mutex;  // guards topics and entity creation
+  std::mutex mutex;  // guards topics, other_subscribers and entity creation
   std::map<std::string, fdds::Topic*, std::less<>> topics;
+  // Subscribers in partitions other than config.partition (MakeReader's
+  // `partition`), made on first use.
+  std::map<std::string, fdds::Subscriber*, std::less<>> other_subscribers;
+
+  // The subscriber of `partition` ("" or config.partition: the main one).
+  // Caller holds mutex.
+  fdds::Subscriber* SubscriberFor(std::string_view partition, std::string* error) {
+    if (partition.empty() || partition == config.partition) return subscriber;
+    if (const auto it = other_subscribers.find(partition); it != other_subscribers.end()) return it->second;
+    if (const std::string why = PartitionError(partition); !why.empty()) {
+      SetError(error, why);
+      return nullptr;
+    }
+    fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
+    q.partition().push_back(std::string(partition).c_str());
+    fdds::Subscriber* s = participant->create_subscriber(q);
+    if (!s) {
+      SetError(error, "cannot create a DDS subscriber in partition '" + std::string(partition) + "'");
+      return nullptr;
+    }
+    other_subscribers.emplace(std::string(partition), s);
+    return s;
+  }
 
   ParticipantImpl() = default;
   ParticipantImpl(const ParticipantImpl&) = delete;
@@ -374,6 +420,7 @@ struct WriterImpl final : fdds::DataWriterListener {
 
 struct ReaderImpl final : fdds::DataReaderListener {
   std::shared_ptr<ParticipantImpl> owner;  // keeps the subscriber alive
+  fdds::Subscriber* subscriber = nullptr;  // the one that made `reader`
   fdds::DataReader* reader = nullptr;
   MatchCount matched;
   // WaitTake waits on DATA_AVAILABLE (the reader's StatusCondition) or the
@@ -390,7 +437,7 @@ struct ReaderImpl final : fdds::DataReaderListener {
     waitset.detach_condition(reader->get_statuscondition());
     waitset.detach_condition(wake);
     std::lock_guard<std::mutex> lock(owner->mutex);
-    owner->subscriber->delete_datareader(reader);
+    subscriber->delete_datareader(reader);
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     matched.Set(s.current_count);
@@ -518,10 +565,52 @@ std::string PartitionError(std::string_view partition) {
   return "";
 }
 
+std::string RigNameError(std::string_view name) {
+  if (name.empty()) return "rig name '' is empty";
+  if (name.size() > kMaxRigNameLength)
+    return "rig name '" + std::string(name.substr(0, kMaxRigNameLength)) + "...' is " + std::to_string(name.size()) +
+           " characters long (at most " + std::to_string(kMaxRigNameLength) + ")";
+  for (const char ch : name) {
+    const bool ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_' ||
+                    ch == '-' || ch == '.';
+    if (!ok) {
+      const auto u = static_cast<unsigned char>(ch);
+      char shown[8];
+      if (u >= 0x21 && u <= 0x7E)
+        std::snprintf(shown, sizeof shown, "'%c'", ch);
+      else
+        std::snprintf(shown, sizeof shown, "\\x%02X", u);
+      return "rig name '" + std::string(name) + "' contains " + shown + " (allowed: A-Z a-z 0-9 _ . -)";
+    }
+  }
+  return "";
+}
+
+std::string RigNameFromUserData(std::string_view user_data) {
+  constexpr std::string_view kKey = "xvert_rig=";
+  std::size_t at = 0;
+  while ((at = user_data.find(kKey, at)) != std::string_view::npos) {
+    if (at == 0 || user_data[at - 1] == ';') {
+      const std::size_t begin = at + kKey.size();
+      const std::size_t end = user_data.find(';', begin);
+      if (end == std::string_view::npos) return "";  // not terminated: not ours
+      return std::string(user_data.substr(begin, end - begin));
+    }
+    at += kKey.size();
+  }
+  return "";
+}
+
 std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::string* error) noexcept try {
   if (const std::string why = PartitionError(config.partition); !why.empty()) {
     SetError(error, why);
     return nullptr;
+  }
+  if (!config.rig_name.empty()) {
+    if (const std::string why = RigNameError(config.rig_name); !why.empty()) {
+      SetError(error, why);
+      return nullptr;
+    }
   }
   if (config.domain_id < 0 || config.domain_id > kMaxDomainId) {
     SetError(error, "DDS domain id " + std::to_string(config.domain_id) + " is out of range [0, 232]");
@@ -546,11 +635,31 @@ std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::s
     }
   }
   pqos.name(config.participant_name);
+  // A Fast DDS Discovery Server named by ROS_DISCOVERY_SERVER (ROS 2's
+  // variable, "ip:port;ip:port", the position being the server's id): Fast
+  // DDS itself makes every participant of simple discovery a CLIENT of those
+  // servers. A client learns only of the endpoints that match its own, so a
+  // participant that tracks discovery (a monitor of the domain, which must
+  // learn of every rig before it has any reader in its partition) is made a
+  // SUPER_CLIENT of the same servers: it learns of everything the servers know.
+  const char* ds_env = std::getenv(eprosima::fastdds::rtps::DEFAULT_ROS2_MASTER_URI);
+  if (config.track_discovery && ds_env && *ds_env) {
+    eprosima::fastdds::rtps::RemoteServerList_t servers;
+    if (eprosima::fastdds::rtps::load_environment_server_info(servers) && !servers.empty()) {
+      auto& discovery = pqos.wire_protocol().builtin.discovery_config;
+      discovery.discoveryProtocol = frtps::DiscoveryProtocol_t::SUPER_CLIENT;
+      discovery.m_DiscoveryServers = servers;
+    }
+  }
+  if (!config.rig_name.empty()) {
+    const std::string announce = "xvert_rig=" + config.rig_name + ";";
+    pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(announce.begin(), announce.end()));
+  }
   if (!ConfigureTransports(config, &pqos, error)) return nullptr;
 
   auto impl = std::make_shared<detail::ParticipantImpl>();
   impl->config = config;
-  if (config.track_discovery) impl->discovery = std::make_unique<detail::DiscoveryListener>(config.partition);
+  if (config.track_discovery) impl->discovery = std::make_unique<detail::DiscoveryListener>();
   impl->participant = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), pqos,
                                                   impl->discovery.get(), fdds::StatusMask::none());
   if (!impl->participant) {
@@ -621,8 +730,12 @@ Participant::~Participant() = default;
 
 const DdsConfig& Participant::config() const noexcept { return impl_->config; }
 
-std::vector<DiscoveredParticipant> Participant::Discovered() const {
-  return impl_->discovery ? impl_->discovery->Snapshot() : std::vector<DiscoveredParticipant>{};
+std::vector<DiscoveredParticipant> Participant::Discovered(std::string_view partition) const {
+  return impl_->discovery ? impl_->discovery->Snapshot(partition) : std::vector<DiscoveredParticipant>{};
+}
+
+std::vector<std::string> Participant::DiscoveredPartitions() const {
+  return impl_->discovery ? impl_->discovery->Partitions() : std::vector<std::string>{};
 }
 
 detail::WriterImplPtr Participant::MakeWriterImpl(std::string_view topic_name, detail::TypeFactory factory, Qos q,
@@ -645,7 +758,8 @@ detail::WriterImplPtr Participant::MakeWriterImpl(std::string_view topic_name, d
 }
 
 detail::ReaderImplPtr Participant::MakeReaderImpl(std::string_view topic_name, detail::TypeFactory factory, Qos q,
-                                                  int history_depth, std::string* error) noexcept try {
+                                                  int history_depth, std::string_view partition,
+                                                  std::string* error) noexcept try {
   detail::ReaderImplPtr r(new detail::ReaderImpl(impl_));
   fdds::DataReaderQos qos = impl_->reader_qos[QosIndex(q)];
   if (history_depth > 0) {
@@ -659,7 +773,9 @@ detail::ReaderImplPtr Participant::MakeReaderImpl(std::string_view topic_name, d
     std::lock_guard<std::mutex> lock(impl_->mutex);
     fdds::Topic* topic = impl_->GetTopic(topic_name, factory, error);
     if (!topic) return nullptr;
-    r->reader = impl_->subscriber->create_datareader(topic, qos, r.get(), fdds::StatusMask::subscription_matched());
+    r->subscriber = impl_->SubscriberFor(partition, error);
+    if (!r->subscriber) return nullptr;
+    r->reader = r->subscriber->create_datareader(topic, qos, r.get(), fdds::StatusMask::subscription_matched());
   }
   if (!r->reader) {
     SetError(error, "cannot create a DDS reader on " + std::string(topic_name) + " with QoS '" + ProfileName(q) +

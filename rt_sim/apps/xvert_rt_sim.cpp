@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   bool no_noise = false, no_realtime = false, responder = false, quiet = false, no_shm = false;
   int priority = -1, cpu = -2, domain = -1, wait_readers = 0;
   double lockstep_timeout_ms = 0.0;
-  std::string partition;
+  std::string partition, rig_name;
   double virtual_loss = 0.0;
   std::vector<std::string> peers;
   app.add_option("--mode", mode_name, "sil | hitl | lockstep")->check(CLI::IsMember({"sil", "hitl", "lockstep"}));
@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   app.add_option("--cpu", cpu, "override the rig's loop CPU (-1: not pinned)");
   app.add_option("--domain", domain, "override the rig's DDS domain");
   app.add_option("--partition", partition, "override the rig's DDS partition");
+  app.add_option("--rig-name", rig_name, "override the rig's name (announced in DDS discovery; a lab's monitor shows it)");
   app.add_flag("--no-shm", no_shm, "UDPv4 only (no shared-memory transport)");
   app.add_option("--peer", peers, "unicast discovery peer (repeatable)");
   app.add_flag("--no-noise", no_noise, "noise-free sensors");
@@ -175,7 +176,8 @@ int main(int argc, char** argv) {
   // explicit --partition, even an empty one, is taken as given (and refused
   // below when it is not a plain name).
   const xvert::rig::DdsOverrides flags{
-      .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers};
+      .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers,
+      .rig_name = rig_name};
   xvert::rig::ApplyRigDds(rig, flags, &o.dds);
   if (app.count("--partition") > 0) o.dds.partition = partition;
   if (const std::string why = xvert::dds::PartitionError(o.dds.partition); !why.empty()) {

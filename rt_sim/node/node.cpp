@@ -749,7 +749,8 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"summaries\": " << r.summaries
      << ",\n  \"summary_every_s\": " << double(o.loop.summary_period_steps) / s.rate_hz
      << ",\n  \"truth_rotations\": " << r.truth_rotations;
-  os << ",\n  \"dds\": {\"domain\": " << o.dds.domain_id << ", \"partition\": " << rt::JsonQuote(o.dds.partition)
+  os << ",\n  \"dds\": {\"rig\": " << rt::JsonQuote(o.dds.rig_name) << ", \"domain\": " << o.dds.domain_id
+     << ", \"partition\": " << rt::JsonQuote(o.dds.partition)
      << ", \"qos_file\": " << rt::JsonQuote(o.dds.qos_file) << ", \"qos_profile\": \""
      << (o.loop.mode == Mode::kLockstep ? "lockstep (periodic, reliable)" : "periodic") << "\""
      << ", \"shared_memory\": " << (o.dds.shared_memory ? "true" : "false") << "}";

@@ -3,9 +3,12 @@
 // its own process under ctest, on domain 100 + pid % 100, so that parallel
 // runs do not see each other.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -16,6 +19,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "xvert/dds/participant.hpp"
 
@@ -298,6 +302,125 @@ TEST(Partition, AReaderInAnotherPartitionReceivesNothing) {
   EXPECT_FALSE(r_other->WaitTake(&got, milliseconds(200)));
   EXPECT_EQ(r_other->matched(), 0);
   EXPECT_EQ(w->matched(), 1);
+}
+
+// --- A lab: one watcher, several rigs ----------------------------------------
+
+TEST(RigName, ValidAndInvalidNames) {
+  for (const char* ok : {"loopback", "rig_1", "bench-2.lab", "A"}) EXPECT_EQ(RigNameError(ok), "") << ok;
+  EXPECT_EQ(RigNameError(std::string(kMaxRigNameLength, 'r')), "");
+  for (const char* bad : {"", "lab/rig1", "rig 1", "rig;1", "rig=1", "r\xc3\xa9"}) {
+    const std::string why = RigNameError(bad);
+    EXPECT_NE(why, "") << "accepted: '" << bad << "'";
+    EXPECT_EQ(why.find('\n'), std::string::npos) << why;
+  }
+  EXPECT_NE(RigNameError(std::string(kMaxRigNameLength + 1, 'r')).find("at most 64"), std::string::npos);
+  // Participant::Create refuses a bad one with the same line.
+  DdsConfig c = Config(TestPartition(), false);
+  c.rig_name = "lab/rig1";
+  std::string err;
+  EXPECT_EQ(Participant::Create(c, &err), nullptr);
+  EXPECT_EQ(err, RigNameError("lab/rig1"));
+}
+
+TEST(RigName, ParsedFromUserData) {
+  EXPECT_EQ(RigNameFromUserData("xvert_rig=bench_2;"), "bench_2");
+  EXPECT_EQ(RigNameFromUserData("enclave=/;xvert_rig=a;"), "a");
+  EXPECT_EQ(RigNameFromUserData("enclave=/;"), "");
+  EXPECT_EQ(RigNameFromUserData("xvert_rig=unterminated"), "");
+  EXPECT_EQ(RigNameFromUserData("my_xvert_rig=no;"), "");
+  EXPECT_EQ(RigNameFromUserData(""), "");
+}
+
+// A participant that tracks discovery finds every rig's partition and name
+// from DDS's discovery data alone, and reads each rig's topics through a
+// reader in that rig's partition; nothing of one rig reaches the other's.
+// The two rigs are another process, as on a lab's network.
+TEST(Lab, AWatcherFindsEveryRigAndReadsEachInItsPartition) {
+  const std::string base = TestPartition();
+  DdsConfig a = Config(base + "_a", false), b = Config(base + "_b", false), w = Config(base + "_watch", false);
+  a.rig_name = "rig_a";
+  b.rig_name = "rig_b";
+  a.participant_name = "sim_a";
+  b.participant_name = "sim_b";
+  w.track_discovery = true;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The two rigs: frames with seq 7 in a, 9 in b, every 10 ms for 15 s at most.
+    std::string err;
+    auto pa = Participant::Create(a, &err), pb = Participant::Create(b, &err);
+    if (!pa || !pb) _exit(3);
+    auto wa = pa->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+    auto wb = pb->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err);
+    if (!wa || !wb) _exit(4);
+    for (int i = 0; i < 1500; ++i) {
+      wa->Write(Frame(7));
+      wb->Write(Frame(9));
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+    _exit(0);
+  }
+  struct Reap {
+    pid_t pid;
+    ~Reap() {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  } reap{child};
+  auto watcher = MustCreate(w);
+  ASSERT_NE(watcher, nullptr);
+
+  const auto deadline = Clock::now() + 3 * kMatchTimeout;
+  std::vector<std::string> parts;
+  while (Clock::now() < deadline) {
+    parts = watcher->DiscoveredPartitions();
+    if (std::count(parts.begin(), parts.end(), a.partition) && std::count(parts.begin(), parts.end(), b.partition)) break;
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, WNOHANG), 0) << "the rigs' process ended, status " << status;
+  ASSERT_EQ(std::count(parts.begin(), parts.end(), a.partition), 1);
+  ASSERT_EQ(std::count(parts.begin(), parts.end(), b.partition), 1);
+  const auto in_a = watcher->Discovered(a.partition);
+  ASSERT_EQ(in_a.size(), 1u);
+  EXPECT_EQ(in_a[0].name, "sim_a");
+  EXPECT_EQ(in_a[0].rig, "rig_a");
+  EXPECT_EQ(in_a[0].writes, std::vector<std::string>{std::string(msg::topic::kSensorFrame)});
+  const auto in_b = watcher->Discovered(b.partition);
+  ASSERT_EQ(in_b.size(), 1u);
+  EXPECT_EQ(in_b[0].rig, "rig_b");
+  EXPECT_TRUE(watcher->Discovered().empty()) << "nobody writes in the watcher's own partition";
+
+  std::string err;
+  auto ra = watcher->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err, 100, a.partition);
+  auto rb = watcher->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err, 100, b.partition);
+  ASSERT_TRUE(ra && rb) << err;
+  ASSERT_TRUE(ra->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(rb->WaitForMatch(1, kMatchTimeout));
+  EXPECT_EQ(ra->matched(), 1);
+  EXPECT_EQ(rb->matched(), 1);
+  msg::SensorFrame got;
+  int from_a = 0, from_b = 0;
+  const auto until = Clock::now() + milliseconds(500);
+  while (Clock::now() < until) {
+    while (ra->Take(&got)) {
+      EXPECT_EQ(got.seq(), 7u) << "another rig's frame in rig a's reader";
+      ++from_a;
+    }
+    while (rb->Take(&got)) {
+      EXPECT_EQ(got.seq(), 9u) << "another rig's frame in rig b's reader";
+      ++from_b;
+    }
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+  EXPECT_GT(from_a, 10);
+  EXPECT_GT(from_b, 10);
+
+  // A reader in a wildcard partition is refused, as a participant's is.
+  auto bad = watcher->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kPeriodic, &err, 0, "rig*");
+  EXPECT_EQ(bad, nullptr);
+  EXPECT_EQ(err, PartitionError("rig*"));
 }
 
 // --- WaitTake: timeout and Wake() ------------------------------------------

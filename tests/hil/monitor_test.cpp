@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -292,7 +293,7 @@ TEST(MonitorReport, JsonCarriesEveryFigureOnOneLine) {
   loop.steps(200);
   loop.overruns(3);
   a.OnLoopStats(loop, kT0 + 999 * kMs);
-  MonitorContext c{4, "rig_\"x\"", {{"xvert_rt_sim", "0102", {"xvert_sensor_frame"}, {}}}};
+  MonitorContext c{4, "rig_\"x\"", "bench_1", {{"xvert_rt_sim", "0102", "bench_1", {"xvert_sensor_frame"}, {}}}};
   const std::string j = MonitorJson(c, a.Snapshot(kT0 + 1000 * kMs), "tick");
   EXPECT_EQ(j.find('\n'), std::string::npos);
   EXPECT_EQ(j.front(), '{');
@@ -304,7 +305,8 @@ TEST(MonitorReport, JsonCarriesEveryFigureOnOneLine) {
        {"\"event\": \"tick\"", "\"domain\": 4", "\"partition\": \"rig_\\\"x\\\"\"", "\"run_id\": 9",
         "\"xvert_sensor_frame\": {\"rate_hz\": 200.00", "\"frames_sent\": 200", "\"lost\": 2",
         "\"jitter_us\": 1.50", "\"p50_us\": 120.0", "\"p99_us\": 400.0", "\"overruns\": 3",
-        "\"fc\": {\"state\": \"alive\"", "\"name\": \"xvert_rt_sim\"", "\"writes\": [\"xvert_sensor_frame\"]"}) {
+        "\"fc\": {\"state\": \"alive\"", "\"name\": \"xvert_rt_sim\"", "\"writes\": [\"xvert_sensor_frame\"]",
+        "\"rig\": \"bench_1\", \"run_id\"", "\"id\": \"0102\", \"rig\": \"bench_1\""}) {
     EXPECT_NE(j.find(key), std::string::npos) << key << " not in " << j;
   }
 }
@@ -368,14 +370,143 @@ TEST(MonitorCsv, EveryTopicsRowHasItsHeadersColumnCount) {
   AppendCsvRow(msg::LoopStats{}, 0, &rows[4]);
   AppendCsvRow(msg::LinkStats{}, 0, &rows[5]);
   // rx_mono_ns + every IDL field, arrays and summaries spread: e.g. LoopStats
-  // 1 + 12 scalars + 3 summaries x 7 + 16 bins + 1.
-  const std::size_t expected[6] = {22, 14, 25, 15, 51, 53};
+  // 1 + 13 scalars + 4 summaries x 7 + 16 bins + 1 (no_command_steps).
+  const std::size_t expected[6] = {22, 14, 25, 15, 60, 53};
   for (std::size_t i = 0; i < 6; ++i) {
     rows[i].pop_back();
     const std::string h = CsvHeader(static_cast<MonTopic>(i));
     EXPECT_EQ(Columns(rows[i]), Columns(h)) << TopicName(static_cast<MonTopic>(i));
     EXPECT_EQ(Columns(h), expected[i]) << h;
   }
+}
+
+// Every field of LoopStats in idl/xvert_msgs.idl has its column(s), in IDL
+// order: a field added to the IDL and not to the CSV fails here.
+TEST(MonitorCsv, LoopStatsColumnsFollowTheIdl) {
+  std::ifstream in(std::string(XVERT_SOURCE_DIR) + "/idl/xvert_msgs.idl");
+  ASSERT_TRUE(in) << "idl/xvert_msgs.idl";
+  std::vector<std::string> fields;
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("struct LoopStats {") != std::string::npos) {
+      inside = true;
+      continue;
+    }
+    if (!inside) continue;
+    if (line.find("};") != std::string::npos) break;
+    const std::string code = line.substr(0, line.find("//"));
+    const auto semi = code.find(';');
+    if (semi == std::string::npos) continue;
+    std::string decl = code.substr(0, semi);
+    decl = decl.substr(0, decl.find('['));
+    const auto last = decl.find_last_of(" \t");
+    fields.push_back(decl.substr(last + 1));
+  }
+  ASSERT_GE(fields.size(), 20u);
+  const std::vector<std::string> cols = Split(CsvHeader(MonTopic::kLoopStats));
+  std::size_t at = 1;  // after rx_mono_ns
+  for (const std::string& f : fields) {
+    ASSERT_LT(at, cols.size()) << "no column for " << f;
+    EXPECT_EQ(cols[at].rfind(f, 0), 0u) << "column " << at << " is " << cols[at] << ", expected field " << f;
+    while (at < cols.size() && cols[at].rfind(f, 0) == 0) ++at;
+  }
+  EXPECT_EQ(at, cols.size()) << "columns beyond the IDL's fields";
+}
+
+// The fields added to LoopStats with commands in effect at their arrival.
+TEST(MonitorCsv, LoopStatsRowCarriesTheLoopDelayApplyModeAndStaleCommands) {
+  msg::LoopStats loop;
+  loop.loop_delay_total().count(999);
+  loop.loop_delay_total().p50_ns(420'000);
+  loop.loop_delay_total().p99_ns(1'170'000);
+  loop.apply_mode(1);
+  loop.commands_stale(5);
+  std::string row;
+  AppendCsvRow(loop, 7, &row);
+  row.pop_back();
+  const auto cols = Split(CsvHeader(MonTopic::kLoopStats));
+  const auto cells = Split(row);
+  ASSERT_EQ(cols.size(), cells.size());
+  auto cell = [&](const std::string& name) {
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (cols[i] == name) return cells[i];
+    ADD_FAILURE() << "no column " << name;
+    return std::string();
+  };
+  EXPECT_EQ(cell("loop_delay_total_count"), "999");
+  EXPECT_EQ(cell("loop_delay_total_p50_ns"), "420000");
+  EXPECT_EQ(cell("loop_delay_total_p99_ns"), "1170000");
+  EXPECT_EQ(cell("apply_mode"), "1");
+  EXPECT_EQ(cell("commands_stale"), "5");
+}
+
+// --- A lab of rigs ---------------------------------------------------------------
+
+TEST(Lab, ARigIsAPartitionWhereTheRigsOwnProcessesWrite) {
+  const PeerInfo sim{"xvert_rt_sim", "01", "bench_1", {"xvert_loop_stats", "xvert_sensor_frame"}, {"xvert_actuator_command"}};
+  const PeerInfo server{"xvert_hil_server", "02", "bench_1_srv", {"xvert_actuator_command", "xvert_link_stats"}, {}};
+  const PeerInfo monitor{"xvert_hil_monitor", "03", "", {}, {"xvert_sensor_frame", "xvert_link_stats"}};
+  const PeerInfo bridge{"xvert_foxglove_bridge", "04", "", {}, {"xvert_sensor_frame"}};
+  EXPECT_FALSE(IdentifyRig({}).is_rig);
+  EXPECT_FALSE(IdentifyRig({monitor, bridge}).is_rig) << "observers alone are no rig";
+  const RigIdentity both = IdentifyRig({monitor, server, sim});
+  EXPECT_TRUE(both.is_rig);
+  EXPECT_EQ(both.name, "bench_1") << "the simulator's name first";
+  const RigIdentity server_only = IdentifyRig({server, monitor});
+  EXPECT_TRUE(server_only.is_rig);
+  EXPECT_EQ(server_only.name, "bench_1_srv");
+  PeerInfo anonymous = sim;
+  anonymous.rig = "";
+  EXPECT_TRUE(IdentifyRig({anonymous}).is_rig);
+  EXPECT_EQ(IdentifyRig({anonymous}).name, "");
+
+  // Shown by its name, or by its partition when it has none or the name is taken.
+  EXPECT_EQ(LabRigLabel({true, "bench_1"}, "lab_p1", {}), "bench_1");
+  EXPECT_EQ(LabRigLabel({true, "bench_1"}, "lab_p2", {"bench_1"}), "lab_p2");
+  EXPECT_EQ(LabRigLabel({true, ""}, "lab_p3", {}), "lab_p3");
+}
+
+TEST(Lab, OneLinePerRigWithItsFigures) {
+  MonitorAggregator a({}, kT0);
+  Fly(&a, 9, 0, 200, kT0, true);
+  msg::LinkStats l = Link(9, 200, 197, 3);
+  msg::LatencySummary rtt;
+  rtt.p99_ns(569'000);
+  l.rtt_window(rtt);
+  rtt.p99_ns(255'000);
+  l.rtt_total(rtt);
+  a.OnLinkStats(l, kT0 + 999 * kMs);
+  msg::LoopStats loop;
+  loop.run_id(9);
+  loop.steps(1400);
+  loop.overruns(2);
+  a.OnLoopStats(loop, kT0 + 999 * kMs);
+  const MonitorContext c{0, "lab_p1", "bench_1", {}};
+  const std::string line = FormatLabLine(c, a.Snapshot(kT0 + 1000 * kMs));
+  EXPECT_EQ(line.find('\n'), std::string::npos);
+  const auto header = LabHeader();
+  for (const char* col : {"rig", "partition", "rate [Hz]", "steps", "RTT p99", "lost", "overruns", "FC"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string x; in >> x;) w.push_back(x);
+  ASSERT_GE(w.size(), 11u) << line;
+  EXPECT_EQ(w[0], "bench_1");
+  EXPECT_EQ(w[1], "lab_p1");
+  EXPECT_EQ(w[2], "200.0");
+  EXPECT_EQ(w[3], "1400");
+  EXPECT_EQ(w[4], "569");
+  EXPECT_EQ(w[6], "255");
+  EXPECT_EQ(w[7], "3");
+  EXPECT_EQ(w[8], "(1.50");
+  EXPECT_EQ(w[10], "2");
+  EXPECT_EQ(w[11], "answering");
+
+  // No server: no link figures, the FC "none".
+  MonitorAggregator sil({}, kT0);
+  const std::string quiet = FormatLabLine({0, "lab_p2", "", {}}, sil.Snapshot(kT0 + kMs));
+  EXPECT_EQ(quiet.rfind("-", 0), 0u) << quiet;
+  EXPECT_NE(quiet.find("none"), std::string::npos) << quiet;
 }
 
 }  // namespace

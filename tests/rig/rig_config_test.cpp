@@ -79,7 +79,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRig{"base_odd", "can_base_id: 0x120", "can_base_id: 0x121", "fc_link.can_base_id"},
                       BadRig{"base_wide", "can_base_id: 0x120", "can_base_id: 0x800", "fc_link.can_base_id"},
                       BadRig{"fd", "can_fd: false", "can_fd: no", "fc_link.can_fd"},
-                      BadRig{"apply", "command_apply: arrival", "command_apply: late", "loop.command_apply"}),
+                      BadRig{"apply", "command_apply: arrival", "command_apply: late", "loop.command_apply"},
+                      BadRig{"name_slash", "name: loopback", "name: lab/rig1", "name"},
+                      BadRig{"name_space", "name: loopback", "name: \"rig 1\"", "name"}),
     [](const ::testing::TestParamInfo<BadRig>& p) { return std::string(p.param.name); });
 
 // The rig's DDS settings, each overridden by a process's flag when given;
@@ -95,6 +97,7 @@ TEST(RigConfig, DdsSettingsFromTheRigUnlessOverridden) {
   EXPECT_EQ(cfg.qos_file, r.qos_file);
   EXPECT_EQ(cfg.shared_memory, r.shared_memory);
   EXPECT_EQ(cfg.initial_peers, r.initial_peers);
+  EXPECT_EQ(cfg.rig_name, r.name);
   EXPECT_EQ(cfg.participant_name, "me");
   EXPECT_TRUE(cfg.track_discovery);
 
@@ -104,7 +107,9 @@ TEST(RigConfig, DdsSettingsFromTheRigUnlessOverridden) {
   o.qos_file = "/q.xml";
   o.no_shm = true;
   o.initial_peers = {"10.0.0.2"};
+  o.rig_name = "bench_2";
   ApplyRigDds(r, o, &cfg);
+  EXPECT_EQ(cfg.rig_name, "bench_2");
   EXPECT_EQ(cfg.domain_id, 7);
   EXPECT_EQ(cfg.partition, "p");
   EXPECT_EQ(cfg.qos_file, "/q.xml");

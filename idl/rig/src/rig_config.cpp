@@ -17,7 +17,14 @@ RigParams LoadRig(const std::string& path) {
   RigParams r;
   ReadFile(path, [&](const Value& root) {
     root.Fields({
-        {"name", [&](const Value& v) { r.name = NonEmptyString(v); }},
+        {"name",
+         [&](const Value& v) {
+           // The rig's name in the DDS discovery data and in the topic names
+           // of a lab's bridge (/<name>/...): a plain identifier.
+           r.name = NonEmptyString(v);
+           const std::string why = dds::RigNameError(r.name);
+           v.Require(why.empty(), why);
+         }},
         {"dds",
          [&](const Value& s) {
            s.Fields({
@@ -114,6 +121,7 @@ void ApplyRigDds(const RigParams& rig, const DdsOverrides& o, dds::DdsConfig* cf
   cfg->qos_file = o.qos_file.empty() ? rig.qos_file : o.qos_file;
   cfg->shared_memory = rig.shared_memory && !o.no_shm;
   cfg->initial_peers = o.initial_peers.empty() ? rig.initial_peers : o.initial_peers;
+  cfg->rig_name = o.rig_name.empty() ? rig.name : o.rig_name;
 }
 
 }  // namespace xvert::rig

@@ -75,6 +75,12 @@ class Server {
   bool Start(std::vector<Channel> channels, std::string* error);
   std::uint16_t port() const;
 
+  // More channels (ids not yet in use; others are ignored), advertised at
+  // once to every connected client and on connect to later ones: the
+  // protocol lets a server advertise channels at any time (a lab's bridge
+  // does when it finds a new rig). From any thread.
+  void Advertise(std::vector<Channel> more);
+
   // Sends payload on channel_id to every client subscribed to it.
   void Publish(std::uint32_t channel_id, std::uint64_t timestamp_ns, std::string payload);
 

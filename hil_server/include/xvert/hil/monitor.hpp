@@ -130,6 +130,7 @@ struct MonitorSnapshot {
 struct PeerInfo {
   std::string name;
   std::string id;                   // GUID prefix, hex
+  std::string rig;                  // the rig it announces in its discovery data, "" if none
   std::vector<std::string> writes;  // topics it writes in the partition
   std::vector<std::string> reads;
 };
@@ -138,8 +139,25 @@ struct PeerInfo {
 struct MonitorContext {
   int domain_id = 0;
   std::string partition;
+  std::string rig;                  // the rig's name as its processes announce it; "" if none does
   std::vector<PeerInfo> peers;
 };
+
+// A lab of rigs on one domain, one partition per rig (README, "A lab of
+// rigs"). A partition is a rig's when a participant in it writes one of the
+// rig's own topics (frames, ground truth, LoopStats: the simulator;
+// commands, LinkStats: the HIL server); observers (monitors, bridges) only
+// read. Its name is the one the simulator announces, else the server's;
+// "" if neither announces one.
+struct RigIdentity {
+  bool is_rig = false;
+  std::string name;
+};
+RigIdentity IdentifyRig(const std::vector<PeerInfo>& peers_in_partition);
+// The name a lab view shows for a rig: its announced name, or its partition
+// when it announces none or when another partition already uses that name
+// (`taken`: the names shown so far).
+std::string LabRigLabel(const RigIdentity& rig, const std::string& partition, const std::vector<std::string>& taken);
 
 class MonitorAggregator {
  public:
@@ -221,6 +239,12 @@ double QuaternionAngleRad(const std::array<double, 4>& a, const std::array<doubl
 
 // The terminal block (several lines, each ending in '\n').
 std::string FormatMonitor(const MonitorContext& c, const MonitorSnapshot& s);
+// --all: the column heads of the lab table, and one line per rig (no
+// trailing newline): rig, partition, frame rate, simulator steps, RTT p99
+// (last second and whole run), replies lost (count and share of frames
+// sent), loop overruns, the FC's verdict.
+std::string LabHeader();
+std::string FormatLabLine(const MonitorContext& c, const MonitorSnapshot& s);
 // One JSON object, one line, no trailing newline. event: "tick" for the
 // once-a-second line, "change" for a line early because a verdict changed,
 // "final" for the last.

@@ -81,6 +81,13 @@ struct DdsConfig {
   // (Participant::Discovered), for monitors. The rig's own processes leave
   // it off.
   bool track_discovery = false;
+  // The rig's name (config/rig.yaml `name`), announced to every participant
+  // of the domain in this participant's USER_DATA QoS as "xvert_rig=<name>;"
+  // (DDS's own per-participant metadata, read by any vendor; ROS 2 puts its
+  // "enclave=...;" there the same way), so that a monitor of the whole
+  // domain names each rig it finds. Empty: no user data. Checked by
+  // RigNameError.
+  std::string rig_name;
 };
 
 // Partition names. DDS matches partition names as fnmatch patterns, so a
@@ -97,12 +104,23 @@ inline constexpr std::size_t kMaxPartitionLength = 64;
 // would match other partitions)".
 std::string PartitionError(std::string_view partition);
 
+// Rig names end up in topic names (the bridge serves a lab's rigs as
+// /<rig>/<topic>) and in the USER_DATA "xvert_rig=<name>;": a valid name is
+// 1 to kMaxRigNameLength characters of [A-Za-z0-9_.-]. Empty if `name` is
+// valid; otherwise one line naming the value and what is wrong.
+inline constexpr std::size_t kMaxRigNameLength = 64;
+std::string RigNameError(std::string_view name);
+// The rig name in a participant's USER_DATA bytes ("xvert_rig=<name>;"
+// anywhere in it), or "" when it announces none.
+std::string RigNameFromUserData(std::string_view user_data);
+
 // A remote participant as discovered (DdsConfig::track_discovery). Removed
 // when it leaves cleanly, or when its lease expires (the participant
 // profile's leaseDuration, 10 s) if it vanishes.
 struct DiscoveredParticipant {
   std::string name;                 // its participant name, e.g. "xvert_hil_server"
   std::string guid_prefix;          // 24 hex digits: tells two processes of one name apart
+  std::string rig;                  // the rig it announces (DdsConfig::rig_name), "" if none
   std::vector<std::string> writes;  // topics it writes in this partition, sorted
   std::vector<std::string> reads;   // topics it reads in this partition, sorted
 };
@@ -297,10 +315,14 @@ class Participant {
 
   // A reader of T. history_depth > 0 overrides the profile's KEEP_LAST depth:
   // a monitor that counts losses keeps more than 1 sample so that its own
-  // scheduling delays are not counted as losses.
+  // scheduling delays are not counted as losses. `partition` non-empty: the
+  // reader is made in that partition instead of config.partition (through a
+  // subscriber of its own, made on first use and checked by
+  // PartitionError), so that one participant watches several rigs.
   template <class T>
-  std::unique_ptr<Reader<T>> MakeReader(std::string_view topic, Qos q, std::string* error, int history_depth = 0) {
-    auto impl = MakeReaderImpl(topic, &NewType<T>, q, history_depth, error);
+  std::unique_ptr<Reader<T>> MakeReader(std::string_view topic, Qos q, std::string* error, int history_depth = 0,
+                                        std::string_view partition = {}) {
+    auto impl = MakeReaderImpl(topic, &NewType<T>, q, history_depth, partition, error);
     if (!impl) return nullptr;
     return std::unique_ptr<Reader<T>>(new Reader<T>(std::move(impl)));  // private constructor
   }
@@ -310,7 +332,15 @@ class Participant {
   // The other participants discovered so far on this domain that have
   // endpoints in this partition, sorted by name (empty unless
   // config.track_discovery); their endpoints in other partitions are left out.
-  std::vector<DiscoveredParticipant> Discovered() const;
+  std::vector<DiscoveredParticipant> Discovered() const { return Discovered(config().partition); }
+  // The same for any partition of the domain.
+  std::vector<DiscoveredParticipant> Discovered(std::string_view partition) const;
+  // Every partition named by an endpoint of another participant discovered
+  // on this domain, sorted (empty unless config.track_discovery). DDS
+  // announces each writer's and reader's partitions with it (the
+  // publication and subscription built-in topics), so this is how a monitor
+  // finds the rigs of a domain without knowing their names.
+  std::vector<std::string> DiscoveredPartitions() const;
 
  private:
   explicit Participant(std::shared_ptr<detail::ParticipantImpl> impl) noexcept;
@@ -323,7 +353,7 @@ class Participant {
   detail::WriterImplPtr MakeWriterImpl(std::string_view topic, detail::TypeFactory factory, Qos q,
                                        std::string* error) noexcept;
   detail::ReaderImplPtr MakeReaderImpl(std::string_view topic, detail::TypeFactory factory, Qos q, int history_depth,
-                                       std::string* error) noexcept;
+                                       std::string_view partition, std::string* error) noexcept;
 
   std::shared_ptr<detail::ParticipantImpl> impl_;
 };

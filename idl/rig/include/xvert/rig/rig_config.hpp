@@ -14,6 +14,8 @@
 namespace xvert::rig {
 
 struct RigParams {
+  // The rig's name: announced in its participants' discovery data
+  // (dds::DdsConfig::rig_name), the name a lab's monitor and bridge show.
   std::string name;
   // DDS
   int domain_id = 0;
@@ -46,17 +48,19 @@ struct RigParams {
 RigParams LoadRig(const std::string& path);
 
 // A process's command-line overrides of the rig's DDS settings (--domain,
-// --partition, --qos, --no-shm, --peer); empty or negative: the rig's.
+// --partition, --qos, --no-shm, --peer, --rig-name); empty or negative: the
+// rig's.
 struct DdsOverrides {
   int domain_id = -1;
   std::string partition;
   std::string qos_file;
   bool no_shm = false;
   std::vector<std::string> initial_peers;
+  std::string rig_name;
 };
 
-// Sets cfg's domain, partition, QoS file, transports and discovery peers
-// from the rig, each overridden when `o` says so; the rest of cfg
+// Sets cfg's domain, partition, QoS file, transports, discovery peers and
+// rig name from the rig, each overridden when `o` says so; the rest of cfg
 // (participant name, discovery tracking) is left as it is.
 void ApplyRigDds(const RigParams& rig, const DdsOverrides& o, dds::DdsConfig* cfg);
 
