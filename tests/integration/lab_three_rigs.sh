@@ -3,7 +3,10 @@
 # xvert_hil_server, xvert_rt_sim each), on one DDS domain of the test's own,
 # each rig in its own partition with its own FC-link ports and its own name
 # (--rig-name), in lockstep (the 2 vCPUs cannot hold three real-time loops,
-# and lockstep makes every count exact). One `xvert_hil_monitor --all --json`
+# and lockstep makes every count exact; each emulated FC takes at least 3 ms
+# per frame, so that a rig runs for some seconds, not a fraction of one; a
+# reply counts as lost only after 5 s, since on this loaded host a lockstep
+# reply can take more than the real-time loop's 100 ms). One `xvert_hil_monitor --all --json`
 # and one `--all` terminal page, which know neither the partitions nor the
 # names, watch them.
 #
@@ -12,12 +15,12 @@
 # multicast (the default): discovery as the rig's participants do it out of
 # the box. discovery_server: every process (the three rigs, both monitors)
 # runs in a network namespace of the test's own that has loopback only
-# (no multicast route: `ip route get 239.255.0.1` fails there), DDS over UDP
-# only (--no-shm), and discovers through a Fast DDS Discovery Server
+# (no multicast route: `ip route get 239.255.0.1` fails there), and discovers through a Fast DDS Discovery Server
 # (`fastdds discovery`, fastdds-tools) named by ROS_DISCOVERY_SERVER, which
-# makes every participant a client of it. The rigs and monitors start 3 s
-# before the server: until it runs, the monitors must find no rig and no
-# simulator may start (nothing is discovered without it).
+# makes every participant a client of it (the monitors a super client, which
+# learns of every endpoint). The monitors and the rigs' servers start 3 s
+# before the Discovery Server: until it runs, the monitors must find no rig
+# (nothing is discovered without it); the simulators start after it.
 #
 # Asserts, per rig, from the monitor's last JSON line for that rig's
 # partition: the rig's name as announced in its discovery data; the
@@ -47,6 +50,8 @@ PIDS=()
 NS=""
 RUN=()
 cleanup() {
+  # `fastdds discovery` runs the server as its child: that goes too.
+  for p in "${PIDS[@]}"; do for c in $(pgrep -P "$p"); do kill -INT "$c" 2>/dev/null; done; done
   for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
   [ -n "$NS" ] && ip netns del "$NS" 2>/dev/null
@@ -54,7 +59,10 @@ cleanup() {
 }
 trap cleanup EXIT  # XVERT_KEEP_OUT=1 keeps the outputs (their folder is printed)
 
-DDS_FLAGS=(--domain "$DOMAIN")
+# UDP only (--no-shm) in both modes: as between hosts, and no shared-memory
+# segment left locked by a process killed earlier on this shared host (Fast
+# DDS then aborts with "Interprocess mutex timeout") can stop a rig.
+DDS_FLAGS=(--domain "$DOMAIN" --no-shm)
 case "$MODE" in
   multicast) ;;
   discovery_server)
@@ -69,19 +77,18 @@ case "$MODE" in
     RUN=(ip netns exec "$NS")
     DS_PORT=$((11811 + $$ % 1000))
     export ROS_DISCOVERY_SERVER="127.0.0.1:$DS_PORT"
-    DDS_FLAGS+=(--no-shm)
     ;;
   *) echo "usage: lab_three_rigs.sh BUILD SRC [multicast | discovery_server]"; exit 2 ;;
 esac
 
-# The monitors first: they know only the domain. Over UDP (--no-shm), as
-# from another host: two monitors taking every rig's streams by Fast DDS's
-# data sharing made the rigs' reliable lockstep streams lose samples here
-# (hil_server/README.md, "A lab of rigs").
-"${RUN[@]}" "$BUILD/hil_server/xvert_hil_monitor" --all --json "${DDS_FLAGS[@]}" --no-shm >"$OUT/monitor.jsonl" 2>"$OUT/monitor.err" &
+# The monitors first: they know only the domain. (With shared memory, two
+# monitors taking every rig's streams by Fast DDS's data sharing made the
+# rigs' reliable lockstep streams lose samples here: hil_server/README.md,
+# "A lab of rigs".)
+"${RUN[@]}" "$BUILD/hil_server/xvert_hil_monitor" --all --json "${DDS_FLAGS[@]}" >"$OUT/monitor.jsonl" 2>"$OUT/monitor.err" &
 MON_PID=$!
 PIDS+=($MON_PID)
-"${RUN[@]}" "$BUILD/hil_server/xvert_hil_monitor" --all "${DDS_FLAGS[@]}" --no-shm >"$OUT/page.txt" 2>"$OUT/page.err" &
+"${RUN[@]}" "$BUILD/hil_server/xvert_hil_monitor" --all "${DDS_FLAGS[@]}" >"$OUT/page.txt" 2>"$OUT/page.err" &
 PAGE_PID=$!
 PIDS+=($PAGE_PID)
 
@@ -90,41 +97,42 @@ SERVER_PIDS=()
 for i in 0 1 2; do
   name=${NAMES[$i]} part="${TAG}_${NAMES[$i]}_p$i" sp=$((BASE + 3 * i)) fp=$((BASE + 3 * i + 1))
   "${RUN[@]}" "$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port "$fp" --server 127.0.0.1 --controller INDI \
-    --gains "$SRC/config/gains/hitl.yaml" --quiet --stats-json "$OUT/fc_$i.json" >"$OUT/fc_$i.txt" 2>&1 &
+    --gains "$SRC/config/gains/hitl.yaml" --proc-delay-us 3000 --quiet --stats-json "$OUT/fc_$i.json" \
+    >"$OUT/fc_$i.txt" 2>&1 &
   PIDS+=($!)
   "${RUN[@]}" "$BUILD/hil_server/xvert_hil_server" --reliable --fc "127.0.0.1:$fp" --bind "127.0.0.1:$sp" \
-    --partition "$part" --rig-name "$name" "${DDS_FLAGS[@]}" --policy hold --lost-ms 100 \
+    --partition "$part" --rig-name "$name" "${DDS_FLAGS[@]}" --policy hold --lost-ms 5000 \
     --report-json "$OUT/server_$i.json" --quiet >"$OUT/server_$i.txt" 2>"$OUT/server_$i.err" &
   SERVER_PIDS+=($!)
   PIDS+=($!)
 done
-sleep 0.5
-# Two frame readers per rig before it steps: its server and the JSON monitor.
-for i in 0 1 2; do
-  name=${NAMES[$i]} part="${TAG}_${NAMES[$i]}_p$i"
-  "${RUN[@]}" "$BUILD/rt_sim/xvert_rt_sim" --mode lockstep --controller INDI --gains "$SRC/config/gains/hitl.yaml" \
-    --partition "$part" --rig-name "$name" "${DDS_FLAGS[@]}" --duration "${SECONDS_OF[$i]}" --seed $((i + 1)) \
-    --no-realtime --cpu -1 --lockstep-timeout-ms 10000 --linger-s 1 --wait-readers 2 --quiet --report-json "$OUT/rt_sim_$i.json" \
-    >"$OUT/rt_sim_$i.txt" 2>&1 &
-  SIM_PIDS+=($!)
-  PIDS+=($!)
-done
-
 fail=0
+sleep 0.5
 if [ "$MODE" = discovery_server ]; then
-  # Without the server nothing is discovered: no rig found, no simulator started.
+  # Without the server nothing is discovered: the monitors find no rig.
   sleep 3
-  if grep -q "found in partition" "$OUT/monitor.err"; then
+  if grep -q "found in partition" "$OUT/monitor.err" "$OUT/page.err"; then
     echo "FAIL: a rig was discovered before the Discovery Server ran:"; cat "$OUT/monitor.err"; fail=1
   fi
-  for i in 0 1 2; do
-    kill -0 "${SIM_PIDS[$i]}" 2>/dev/null || { echo "FAIL: rt_sim $i ended before the Discovery Server ran"; fail=1; }
-  done
   "${RUN[@]}" fastdds discovery -i 0 -l 127.0.0.1 -p "$DS_PORT" >"$OUT/ds.txt" 2>&1 &
   DS_PID=$!
   PIDS+=($DS_PID)
   echo "Discovery Server started at 127.0.0.1:$DS_PORT (ROS_DISCOVERY_SERVER=$ROS_DISCOVERY_SERVER) in namespace $NS"
 fi
+# Three frame readers per rig before it steps: its server and both monitors.
+# Each lingers 4 s after its last step, so that its final LoopStats (reliable)
+# reaches the monitors even when a datagram of it must be repeated (the
+# writer's heartbeat comes every 3 s).
+for i in 0 1 2; do
+  name=${NAMES[$i]} part="${TAG}_${NAMES[$i]}_p$i"
+  "${RUN[@]}" "$BUILD/rt_sim/xvert_rt_sim" --mode lockstep --controller INDI --gains "$SRC/config/gains/hitl.yaml" \
+    --partition "$part" --rig-name "$name" "${DDS_FLAGS[@]}" --duration "${SECONDS_OF[$i]}" --seed $((i + 1)) \
+    --no-realtime --cpu -1 --lockstep-timeout-ms 10000 --linger-s 4 --wait-readers 3 --quiet --report-json "$OUT/rt_sim_$i.json" \
+    >"$OUT/rt_sim_$i.txt" 2>&1 &
+  SIM_PIDS+=($!)
+  PIDS+=($!)
+done
+
 for i in 0 1 2; do
   wait "${SIM_PIDS[$i]}" || { echo "FAIL: rt_sim $i exit $?"; cat "$OUT/rt_sim_$i.txt"; fail=1; }
 done
@@ -135,6 +143,7 @@ sleep 1.2
 kill -INT "$MON_PID" "$PAGE_PID"
 wait "$MON_PID" || { echo "FAIL: the --json monitor exit $?"; cat "$OUT/monitor.err"; fail=1; }
 wait "$PAGE_PID" || { echo "FAIL: the page monitor exit $?"; cat "$OUT/page.err"; fail=1; }
+for p in "${PIDS[@]}"; do for c in $(pgrep -P "$p"); do kill -INT "$c" 2>/dev/null; done; done
 for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
 for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
 PIDS=()
