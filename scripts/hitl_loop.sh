@@ -72,6 +72,8 @@ rm -f "$OUT"/{rt_sim,hil_server,fc_emulator,impairment}.json "$OUT"/{rt_sim,hil_
   "$OUT"/hil_server.err "$OUT"/hil_server.pid "$OUT"/latency_log.csv "$OUT"/truth.csv "$OUT"/candump.log
 # The partition is this run's own: the PID alone is not unique where
 # several PID namespaces share one network (containers on one host).
+# XVERT_HITL_PARTITION names it instead, for observers started beforehand
+# (scripts/observer_cost.sh).
 PART="${XVERT_HITL_PARTITION:-hitl_$$_$RANDOM$RANDOM}"
 # Ports of this run's own (two runs at once must not meet): 47800 + 3k.
 BASE=$((47800 + 3 * ($$ % 500)))

@@ -129,10 +129,17 @@ if(TARGET xvert_foxglove_bridge)
   add_test(NAME interop.foxglove_bridge
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/mcap/foxglove_bridge.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(interop.foxglove_bridge PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
+  # The bridge of a lab (--all): two lockstep rigs under /<rig>/..., one client.
+  add_test(NAME interop.foxglove_bridge_lab
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop/mcap/foxglove_bridge_lab.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(interop.foxglove_bridge_lab PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 RUN_SERIAL TRUE)
 else()
   add_test(NAME interop.foxglove_bridge
            COMMAND sh -c "echo 'SKIP: xvert_foxglove_bridge not built: needs libwebsocketpp-dev, libasio-dev, nlohmann-json3-dev'; exit 77")
   set_tests_properties(interop.foxglove_bridge PROPERTIES SKIP_RETURN_CODE 77)
+  add_test(NAME interop.foxglove_bridge_lab
+           COMMAND sh -c "echo 'SKIP: xvert_foxglove_bridge not built: needs libwebsocketpp-dev, libasio-dev, nlohmann-json3-dev'; exit 77")
+  set_tests_properties(interop.foxglove_bridge_lab PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # ---- node: xvert_rt_node (its real-time step allocates nothing: the
