@@ -227,6 +227,48 @@ TEST(FoxgloveWs, ServesSubscribersOverARealSocket) {
   EXPECT_FALSE(server.Clients().at(0).open);
 }
 
+// Channels advertised after Start (a lab's bridge finding a rig): a client
+// already connected gets an advertise of the new ones only, and can
+// subscribe to them; a later client gets them all on connect; an id in use
+// is ignored.
+TEST(FoxgloveWs, AdvertisesChannelsAddedWhileRunning) {
+  fg::ServerOptions o;
+  o.address = "127.0.0.1";
+  o.port = 0;
+  o.time_period_ns = 0;
+  fg::Server server(o);
+  std::string err;
+  ASSERT_TRUE(server.Start({}, &err)) << err;
+  RawClient early(server.port());
+  ASSERT_TRUE(early.connected());
+  EXPECT_EQ(early.NextJson("advertise")["channels"].size(), 0u);
+  server.Advertise({{9, "/rig_a/a", "cdr", "x::A", "omgidl", "module x { struct A { long v; }; };"},
+                    {10, "/rig_a/b", "json", "B", "jsonschema", "{}"}});
+  const json more = early.NextJson("advertise");
+  ASSERT_EQ(more["channels"].size(), 2u);
+  EXPECT_EQ(more["channels"][0]["id"], 9);
+  EXPECT_EQ(more["channels"][0]["topic"], "/rig_a/a");
+  EXPECT_EQ(more["channels"][1]["topic"], "/rig_a/b");
+  server.Advertise({{9, "/rig_z/a", "cdr", "x::A", "omgidl", "-"}, {17, "/rig_b/a", "cdr", "x::A", "omgidl", "-"}});
+  const json only_new = early.NextJson("advertise");
+  ASSERT_EQ(only_new["channels"].size(), 1u) << "id 9 is in use";
+  EXPECT_EQ(only_new["channels"][0]["topic"], "/rig_b/a");
+  early.SendText(R"({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 10}]})");
+  for (int i = 0; i < 50 && server.Clients().at(0).subscribes == 0; ++i) usleep(10'000);
+  ASSERT_EQ(server.Clients().at(0).subscribes, 1u);
+  server.Publish(10, 42, "{}");
+  const std::string m = early.NextMessageData();
+  ASSERT_EQ(m.size(), 13u + 2);
+  EXPECT_EQ(Le(m, 1, 4), 1u);
+
+  RawClient late(server.port());
+  ASSERT_TRUE(late.connected());
+  const json all = late.NextJson("advertise");
+  ASSERT_EQ(all["channels"].size(), 3u);
+  EXPECT_EQ(all["channels"][2]["id"], 17);
+  server.Stop();
+}
+
 TEST(FoxgloveWs, RefusesAClientWithoutTheSubprotocol) {
   fg::ServerOptions o;
   o.address = "127.0.0.1";
