@@ -288,7 +288,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> labels;
   auto discover = [&] {
     for (const std::string& p : participant->DiscoveredPartitions()) {
-      if (p == cfg.partition || !dds::PartitionError(p).empty()) continue;
+      if (!dds::PartitionError(p).empty()) continue;  // one we cannot join (a wildcard, the default one)
       if (std::any_of(feeds.begin(), feeds.end(), [&](const auto& f) { return f->partition == p; })) continue;
       std::vector<hil::PeerInfo> in_partition;
       for (const dds::DiscoveredParticipant& d : participant->Discovered(p))

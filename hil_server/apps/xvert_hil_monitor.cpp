@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
   // rig's own processes write in it; readers of its own for each new one.
   auto discover = [&](std::int64_t now) {
     for (const std::string& p : participant->DiscoveredPartitions()) {
-      if (p == cfg.partition || !dds::PartitionError(p).empty()) continue;  // ours, or one we cannot join
+      if (!dds::PartitionError(p).empty()) continue;  // one we cannot join (a wildcard, the default one)
       if (std::any_of(rigs.begin(), rigs.end(), [&](const auto& w) { return w->ctx.partition == p; })) continue;
       const hil::RigIdentity id = hil::IdentifyRig(Peers(*participant, p));
       if (!id.is_rig) continue;
