@@ -1,26 +1,28 @@
 #!/usr/bin/env bash
-# A lab of rigs: three whole HITL loops at once on this host (xvert_fc_emulator,
-# xvert_hil_server, xvert_rt_sim each), on one DDS domain of the test's own,
-# each rig in its own partition with its own FC-link ports and its own name
-# (--rig-name), in lockstep (the 2 vCPUs cannot hold three real-time loops,
-# and lockstep makes every count exact; each emulated FC takes at least 3 ms
-# per frame, so that a rig runs for some seconds, not a fraction of one; a
-# reply counts as lost only after 5 s, since on this loaded host a lockstep
-# reply can take more than the real-time loop's 100 ms). One `xvert_hil_monitor --all --json`
-# and one `--all` terminal page, which know neither the partitions nor the
-# names, watch them.
+# A lab of rigs: three whole HITL loops at once on this host
+# (xvert_fc_emulator, xvert_hil_server, xvert_rt_sim each), on one DDS domain
+# of the test's own, each rig in its own partition with its own FC-link
+# ports and its own name (--rig-name), watched by one
+# `xvert_hil_monitor --all --json` and one `--all` terminal page that know
+# neither the partitions nor the names. In lockstep: the 2 vCPUs cannot hold
+# three real-time loops, and lockstep makes every count exact. Each emulated
+# FC takes at least 3 ms per frame, so that a rig runs for seconds, not a
+# fraction of one; a reply counts as lost only after 5 s (a lockstep reply on
+# this loaded host can take more than the real-time loop's 100 ms). Every
+# process runs DDS over UDP only (--no-shm; see below).
 #
 #   lab_three_rigs.sh BUILD SRC [multicast | discovery_server]
 #
 # multicast (the default): discovery as the rig's participants do it out of
 # the box. discovery_server: every process (the three rigs, both monitors)
-# runs in a network namespace of the test's own that has loopback only
-# (no multicast route: `ip route get 239.255.0.1` fails there), and discovers through a Fast DDS Discovery Server
-# (`fastdds discovery`, fastdds-tools) named by ROS_DISCOVERY_SERVER, which
-# makes every participant a client of it (the monitors a super client, which
-# learns of every endpoint). The monitors and the rigs' servers start 3 s
-# before the Discovery Server: until it runs, the monitors must find no rig
-# (nothing is discovered without it); the simulators start after it.
+# runs in a network namespace of the test's own that has loopback only (no
+# multicast route: `ip route get 239.255.0.1` fails there), and discovers
+# through a Fast DDS Discovery Server (`fastdds discovery`, fastdds-tools)
+# named by ROS_DISCOVERY_SERVER, which makes every participant a client of
+# it (the monitors a super client, which learns of every endpoint). The
+# monitors and the rigs' servers start 3 s before the Discovery Server:
+# until it runs, the monitors must find no rig (nothing is discovered
+# without it); the simulators start after it.
 #
 # Asserts, per rig, from the monitor's last JSON line for that rig's
 # partition: the rig's name as announced in its discovery data; the
@@ -28,11 +30,11 @@
 # 800, 1000, 1200 steps, so that a rig's figures shown under another's name
 # fail); one run id per rig, its own; frames sent, replies on time, RTT p99
 # (whole run) and loop overruns equal to that rig's own processes' reports;
-# no reply lost, no
-# lockstep timeout; in some second of the run the FC answering and frames
-# flowing. The terminal page shows one line per rig with its name and
-# steps. Skips (77) with the reason when a binary is missing, and in the
-# discovery_server mode when fastdds or network namespaces are missing.
+# no reply lost, no lockstep timeout; in some second of the run the FC
+# answering and frames flowing. The terminal page shows one line per rig
+# with its name, partition and steps. Skips (77) with the reason when a
+# binary is missing, and in the discovery_server mode when fastdds or
+# network namespaces are missing.
 set -uo pipefail
 BUILD=$1
 SRC=$2
