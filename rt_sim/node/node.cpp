@@ -907,7 +907,8 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"truth_write_error\": " << rt::JsonQuote(r.truth_write_error)
      << ",\n  \"summary_lines_lost\": " << r.summary_lines_lost
      << ",\n  \"rows_lost\": " << (r.lost_rows() ? "true" : "false");
-  os << ",\n  \"dds\": {\"domain\": " << o.dds.domain_id << ", \"partition\": " << rt::JsonQuote(o.dds.partition)
+  os << ",\n  \"dds\": {\"rig\": " << rt::JsonQuote(o.dds.rig_name) << ", \"domain\": " << o.dds.domain_id
+     << ", \"partition\": " << rt::JsonQuote(o.dds.partition)
      << ", \"qos_file\": " << rt::JsonQuote(o.dds.qos_file) << ", \"qos_profile\": \""
      << (o.loop.mode == Mode::kLockstep ? "lockstep (periodic, reliable)" : "periodic") << "\""
      << ", \"shared_memory\": " << (o.dds.shared_memory ? "true" : "false") << "}";
