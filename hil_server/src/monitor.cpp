@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "xvert/msg/loop_stats_names.hpp"
 #include "xvert/rt/run_metadata.hpp"
 
 namespace xvert::hil {
@@ -486,6 +487,18 @@ std::string FormatMonitor(const MonitorContext& c, const MonitorSnapshot& s) {
                  "); stale commands %" PRIu64 "\n",
            l.apply_mode() == 1 ? "at the next frame" : "at arrival", Us(ld.p50_ns()), Us(ld.p99_ns()),
            Us(ld.max_ns()), static_cast<std::uint64_t>(ld.count()), static_cast<std::uint64_t>(l.commands_stale()));
+    std::uint64_t refused = 0;
+    for (const auto n : l.commands_rejected()) refused += n;
+    Append(&out, "  commands refused before the plant %" PRIu64, refused);
+    for (std::size_t i = 0; i < msg::kCommandRejectNames.size(); ++i)
+      if (l.commands_rejected()[i] > 0)
+        Append(&out, ", %s %" PRIu64, msg::kCommandRejectNames[i].data(),
+               static_cast<std::uint64_t>(l.commands_rejected()[i]));
+    const std::size_t action = l.failsafe_action();
+    Append(&out, "; failsafe %s: command path %s, stale %" PRIu64 " times, longest %.0f ms\n",
+           action < msg::kFailsafeActionNames.size() ? msg::kFailsafeActionNames[action].data() : "?",
+           l.failsafe_engaged() ? "STALE NOW" : "fresh", static_cast<std::uint64_t>(l.stale_events()),
+           l.rate_hz() > 0 ? double(l.failsafe_longest_periods()) / l.rate_hz() * 1e3 : 0.0);
   } else {
     out += "Simulator loop: no LoopStats yet\n";
   }
@@ -586,7 +599,18 @@ std::string MonitorJson(const MonitorContext& c, const MonitorSnapshot& s, const
            ", \"compute_total\": " + JsonLatency(l.compute_total()) +
            ", \"loop_delay_total\": " + JsonLatency(l.loop_delay_total()) +
            ", \"apply_mode\": " + (l.apply_mode() == 1 ? "\"next_frame\"" : "\"arrival\"") +
-           ", \"commands_stale\": " + std::to_string(static_cast<std::uint64_t>(l.commands_stale())) + "}";
+           ", \"commands_stale\": " + std::to_string(static_cast<std::uint64_t>(l.commands_stale())) +
+           ", \"commands_refused\": {";
+    for (std::size_t i = 0; i < msg::kCommandRejectNames.size(); ++i)
+      out += (i ? ", \"" : "\"") + std::string(msg::kCommandRejectNames[i]) +
+             "\": " + std::to_string(static_cast<std::uint64_t>(l.commands_rejected()[i]));
+    const std::size_t action = l.failsafe_action();
+    out += std::string("}, \"failsafe\": {\"action\": \"") +
+           (action < msg::kFailsafeActionNames.size() ? msg::kFailsafeActionNames[action].data() : "?") +
+           "\", \"stale_now\": " + (l.failsafe_engaged() ? "true" : "false") +
+           ", \"stale_events\": " + std::to_string(static_cast<std::uint64_t>(l.stale_events())) +
+           ", \"stale_periods\": " + std::to_string(static_cast<std::uint64_t>(l.failsafe_periods())) +
+           ", \"longest_periods\": " + std::to_string(static_cast<std::uint64_t>(l.failsafe_longest_periods())) + "}}";
   } else {
     out += "null";
   }

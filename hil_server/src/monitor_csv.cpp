@@ -107,6 +107,12 @@ void Fields(const msg::LoopStats& m, V& v) {
   v("loop_delay_total", m.loop_delay_total());
   v("apply_mode", m.apply_mode());  // 0 at arrival, 1 at the next frame
   v("commands_stale", m.commands_stale());
+  v("commands_rejected", m.commands_rejected());  // foreign_writer, wrong_source, wrong_run, future_frame, non_finite, out_of_range
+  v("stale_events", m.stale_events());
+  v("failsafe_periods", m.failsafe_periods());
+  v("failsafe_longest_periods", m.failsafe_longest_periods());
+  v("failsafe_engaged", m.failsafe_engaged());
+  v("failsafe_action", m.failsafe_action());  // 0 hold, 1 hover, 2 motors off, 3 stop
 }
 
 template <class V>

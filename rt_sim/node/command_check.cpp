@@ -2,18 +2,13 @@
 
 #include <cmath>
 
+#include "xvert/msg/loop_stats_names.hpp"
+
 namespace xvert::sim::node {
 
 const char* ToString(CommandReject r) {
-  switch (r) {
-    case CommandReject::kForeignWriter: return "foreign_writer";
-    case CommandReject::kWrongSource: return "wrong_source";
-    case CommandReject::kWrongRun: return "wrong_run";
-    case CommandReject::kFutureFrame: return "future_frame";
-    case CommandReject::kNonFinite: return "non_finite";
-    case CommandReject::kOutOfRange: return "out_of_range";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(r);
+  return i < msg::kCommandRejectNames.size() ? msg::kCommandRejectNames[i].data() : "?";
 }
 
 std::optional<CommandReject> CheckCommand(const CommandPod& c, const CommandExpectation& e) {

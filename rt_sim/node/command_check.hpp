@@ -39,8 +39,8 @@ enum class CommandReject : std::uint8_t {
   kOutOfRange,
 };
 static_assert(static_cast<int>(CommandReject::kOutOfRange) + 1 == kCommandRejectReasons);
-// "foreign_writer", "wrong_source", ... (the names above, in the report,
-// the JSON, LoopStats and the monitor).
+// "foreign_writer", "wrong_source", ... (msg::kCommandRejectNames, in the
+// report, the JSON, LoopStats and the monitor).
 const char* ToString(CommandReject r);
 
 struct CommandExpectation {

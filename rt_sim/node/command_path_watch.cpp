@@ -2,16 +2,13 @@
 
 #include <algorithm>
 
+#include "xvert/msg/loop_stats_names.hpp"
+
 namespace xvert::sim::node {
 
 const char* ToString(FailsafeAction a) {
-  switch (a) {
-    case FailsafeAction::kHold: return "hold";
-    case FailsafeAction::kHover: return "hover";
-    case FailsafeAction::kMotorsOff: return "motors_off";
-    case FailsafeAction::kStop: return "stop";
-  }
-  return "?";
+  const auto i = static_cast<std::size_t>(a);
+  return i < msg::kFailsafeActionNames.size() ? msg::kFailsafeActionNames[i].data() : "?";
 }
 
 bool ParseFailsafeAction(std::string_view s, FailsafeAction* out) {

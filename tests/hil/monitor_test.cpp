@@ -370,8 +370,9 @@ TEST(MonitorCsv, EveryTopicsRowHasItsHeadersColumnCount) {
   AppendCsvRow(msg::LoopStats{}, 0, &rows[4]);
   AppendCsvRow(msg::LinkStats{}, 0, &rows[5]);
   // rx_mono_ns + every IDL field, arrays and summaries spread: e.g. LoopStats
-  // 1 + 13 scalars + 4 summaries x 7 + 16 bins + 1 (no_command_steps).
-  const std::size_t expected[6] = {22, 14, 25, 15, 60, 53};
+  // 1 + 20 scalars + 4 summaries x 7 + 16 age bins + 6 refusal reasons
+  // (LoopStatsColumnsFollowTheIdl below checks the names against the IDL).
+  const std::size_t expected[6] = {22, 14, 25, 15, 71, 53};
   for (std::size_t i = 0; i < 6; ++i) {
     rows[i].pop_back();
     const std::string h = CsvHeader(static_cast<MonTopic>(i));
