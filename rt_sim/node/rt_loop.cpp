@@ -114,7 +114,8 @@ void RtLoop::TakeSilCommand() {
   const SensedStep& st = *sensed_;
   // As the real FC starts: from its first sonar reading (closed_loop.cpp),
   // and re-armed for each repetition of a soak.
-  if (st.k % sim_.repetition_steps() == 0 && (st.k == 0 || sim_.repeats())) fc_.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, static_cast<float>(st.z.sonar_m));
+  if (st.k % sim_.repetition_steps() == 0 && (st.k == 0 || sim_.repeats()))
+    fc_.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, static_cast<float>(st.z.sonar_m));
   const ctrl::FlightControllerOutput out = fc_.Step(st.z.ToFloat(), st.ReferenceFloat());
   CommandPod c;
   c.run_id = RunIdOf(st.k);
