@@ -21,24 +21,23 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; cat "$OUT/rt_sim.err" 2>/dev/null | tail -20; exit 1; }
-field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+source "$SRC/tests/integration/rig_lib.sh"
 PART="it_failsafe_$$_$RANDOM"
 BASE=$((46000 + 3 * ($$ % 300)))
-GAINS="$SRC/config/gains/hitl.yaml"
 
-"$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port $((BASE + 1)) --server 127.0.0.1 --controller INDI \
-  --gains "$GAINS" --quiet >"$OUT/fc.txt" 2>&1 &
-PIDS+=($!)
+rig_fc $((BASE + 1))
 N=0
 server() {
   N=$((N + 1))
-  "$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$((BASE + 1))" --bind "127.0.0.1:$BASE" --partition "$PART" \
-    --report-json "$OUT/server$N.json" --quiet >>"$OUT/server.txt" 2>&1 &
-  SERVER=$!
-  PIDS+=("$SERVER")
+  rig_server "$BASE" "$PART" --no-shm --report-json "$OUT/server$N.json"
 }
 server
-"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$GAINS" --duration 20 --partition "$PART" \
+# UDP only: in one run of about twenty with shared memory, rt_sim aborted
+# (exit 134) just after the server's SIGKILL, not reproduced since; Fast
+# DDS's shared-memory segments of a killed peer are the suspect (an abort
+# on a dead owner's mutex was seen in the lab tests). Not root-caused; this
+# test is about the failsafe.
+"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --no-shm --controller INDI --gains "$RIG_GAINS" --duration 20 --partition "$PART" \
   --wait-readers 1 --failsafe hover --stale-after-periods 2 --quiet --report-json "$OUT/rt_sim.json" \
   >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err" &
 SIM=$!

@@ -23,20 +23,13 @@ cleanup() {
 trap cleanup EXIT
 if ! why=$(mount -t tmpfs -o size=96k tmpfs "$DISK" 2>&1); then echo "SKIP: mount tmpfs: $why"; exit 77; fi
 fail() { echo "FAIL: $*"; tail -5 "$OUT"/*.err 2>/dev/null; exit 1; }
-field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+source "$SRC/tests/integration/rig_lib.sh"
 PART="it_fulldisk_$$_$RANDOM"
 BASE=$((45000 + 3 * ($$ % 300)))
-GAINS="$SRC/config/gains/hitl.yaml"
 
-"$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port $((BASE + 1)) --server 127.0.0.1 --controller INDI \
-  --gains "$GAINS" --quiet >"$OUT/fc.txt" 2>&1 &
-PIDS+=($!)
-"$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$((BASE + 1))" --bind "127.0.0.1:$BASE" --partition "$PART" \
-  --latency-log "$DISK/latency_log.csv" --report-json "$OUT/hil_server.json" --quiet >"$OUT/hil_server.txt" \
-  2>"$OUT/hil_server.err" &
-SERVER=$!
-PIDS+=("$SERVER")
-"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$GAINS" --duration 8 --partition "$PART" \
+rig_fc $((BASE + 1))
+rig_server "$BASE" "$PART" --latency-log "$DISK/latency_log.csv" --report-json "$OUT/hil_server.json"
+"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$RIG_GAINS" --duration 8 --partition "$PART" \
   --wait-readers 1 --quiet --truth-csv "$DISK/truth.csv" --report-json "$OUT/rt_sim.json" \
   >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err"
 rc_sim=$?
@@ -50,25 +43,8 @@ grep -h "BEING LOST" "$OUT/rt_sim.err" "$OUT/hil_server.err"
 [ "$rc_server" -eq 4 ] || fail "hil_server exited $rc_server, not 4 (rows lost)"
 [ "$(grep -c 'ground-truth CSV: ROWS ARE BEING LOST' "$OUT/rt_sim.err")" -eq 1 ] || fail "rt_sim did not say it once, live"
 [ "$(grep -c 'latency log: ROWS ARE BEING LOST' "$OUT/hil_server.err")" -eq 1 ] || fail "hil_server did not say it once, live"
-rows_in() {  # data rows, and rows without the header's column count
-  /usr/bin/python3 - "$1" <<'PY'
-import sys
-rows = bad = 0
-header = None
-for line in open(sys.argv[1], errors="replace"):
-    if line.startswith("#"):
-        continue
-    cols = line.rstrip("\n").count(",") + 1
-    if header is None:
-        header = cols
-        continue
-    rows += 1
-    bad += cols != header or not line.endswith("\n")
-print(rows, bad)
-PY
-}
-read -r t_rows t_bad <<<"$(rows_in "$DISK/truth.csv")"
-read -r l_rows l_bad <<<"$(rows_in "$DISK/latency_log.csv")"
+read -r t_rows t_bad <<<"$(rows_in "$DISK" truth.csv)"
+read -r l_rows l_bad <<<"$(rows_in "$DISK" latency_log.csv)"
 R="$OUT/rt_sim.json" H="$OUT/hil_server.json"
 echo "truth: file $t_rows rows ($t_bad torn); report written $(field "$R" '["truth_rows_written"]'), on disk $(field "$R" '["truth_rows_on_disk"]'), lost $(field "$R" '["truth_rows_lost"]') of $(field "$R" '["steps"]') steps"
 echo "latency log: file $l_rows rows ($l_bad torn); report on disk $(field "$H" '["log_rows_on_disk"]'), lost $(field "$H" '["log_write_lost"]') of $(field "$H" '["frames_sent"]') frames"

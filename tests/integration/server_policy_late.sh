@@ -20,19 +20,12 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+source "$SRC/tests/integration/rig_lib.sh"
 PART="it_policy_$$_$RANDOM"
 BASE=$((44000 + 3 * ($$ % 300)))
-GAINS="$SRC/config/gains/hitl.yaml"
-"$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port $((BASE + 1)) --server 127.0.0.1 --controller INDI \
-  --gains "$GAINS" --quiet >"$OUT/fc.txt" 2>&1 &
-FC=$!
-PIDS+=("$FC")
-"$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$((BASE + 1))" --bind "127.0.0.1:$BASE" --partition "$PART" \
-  --policy hover --report-json "$OUT/hil_server.json" --quiet >"$OUT/hil_server.txt" 2>&1 &
-SERVER=$!
-PIDS+=("$SERVER")
-"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$GAINS" --duration 8 --partition "$PART" \
+rig_fc $((BASE + 1))
+rig_server "$BASE" "$PART" --policy hover --report-json "$OUT/hil_server.json"
+"$BUILD/rt_sim/xvert_rt_sim" --mode hitl --controller INDI --gains "$RIG_GAINS" --duration 8 --partition "$PART" \
   --wait-readers 1 --quiet --report-json "$OUT/rt_sim.json" >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err" &
 SIM=$!
 sleep 4

@@ -26,7 +26,7 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 INTRUDER="$BUILD/tests/xvert_test_intruder"
-field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }
+source "$SRC/tests/integration/rig_lib.sh"
 
 loop() {  # out-dir partition frame-readers
   bash "$SRC/scripts/hitl_loop.sh" --build "$BUILD" --mode lockstep --controller INDI --duration 8 --seed 3 \
