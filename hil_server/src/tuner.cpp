@@ -268,6 +268,11 @@ TuneResult Tune(const TuneProblem& p, const sim::GainPreset& start, const TuneOp
     }
     score(u);
   }
+  for (const sim::GainPreset& other : o.also_starts) {
+    std::vector<double> u(dim);
+    for (std::size_t i = 0; i < dim; ++i) u[i] = ToUnit(space[i], ParamValue(other, space[i].name));
+    score(u);
+  }
   if (!any_flown) {
     // Halton points over the unit cube (bases: the first primes).
     constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};

@@ -107,6 +107,11 @@ struct TuneOptions {
   // of them starts the search, so that a start that crashes under the delay
   // still leads somewhere.
   std::vector<double> start_scales{1.0, 0.5, 0.25, 0.125};
+  // Further starts, flown beside those (clamped into the bounds): e.g. the
+  // sets tuned for neighbouring delays, so that a chain of tunings over
+  // several delays gives each delay the best set any of them found. Only
+  // their tuned gains are read; every other key comes from the start.
+  std::vector<sim::GainPreset> also_starts;
   // When none of those flew: this many quasi-random points (Halton) of the
   // whole box are flown too, and the best starts the search.
   int explore_points = 64;
