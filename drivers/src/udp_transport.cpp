@@ -296,6 +296,7 @@ bool UdpTransport::Receive(std::uint8_t* buf, std::size_t cap, Datagram* out) {
     out->len = wire_len < cap ? wire_len : cap;
     out->source = source;
     out->kernel_timestamp = kernel_timestamps_ && have_stamp;
+    out->returned_mono_ns = mono_first;
     if (out->kernel_timestamp) {
       const std::int64_t stamp_real = static_cast<std::int64_t>(stamp.tv_sec) * kNsPerS + stamp.tv_nsec;
       const std::int64_t mono = stamp_real - offset;

@@ -50,6 +50,7 @@ class UdpFcLink final : public FcLink {
     out->wire_len = dg.wire_len;
     FormatSource(dg.source, out->source, sizeof out->source);
     out->rx_mono_ns = dg.rx_mono_ns;
+    out->returned_mono_ns = dg.returned_mono_ns;
     out->kernel_timestamp = dg.kernel_timestamp;
     out->truncated = dg.truncated;
     return true;
@@ -117,6 +118,7 @@ class CanFcLink final : public FcLink {
     std::int64_t t = 0;
     bool kernel = false;
     while (can_->Receive(&f, &t, &kernel)) {
+      const std::int64_t returned = rt::MonotonicNs();
       if (log_) log_->PushReceived(f, t);
       if (rx_.Push(f) != link::CanDirection::kUplink) continue;
       const std::size_t n = link::kUplinkSize;
@@ -127,6 +129,7 @@ class CanFcLink final : public FcLink {
                     link::CanUplinkId(cfg_.base_id));
       std::memcpy(buf, rx_.message(link::CanDirection::kUplink), out->len);
       out->rx_mono_ns = t;
+      out->returned_mono_ns = returned;
       out->kernel_timestamp = kernel;
       return true;
     }

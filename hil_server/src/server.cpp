@@ -181,7 +181,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   auto sent_q = std::make_unique<rt::SpscQueue<SentRecord, 8192>>();
   auto log_q = std::make_unique<rt::SpscQueue<LogRecord, 16384>>();
   // Downlink thread -> uplink thread: each frame's server-downlink time,
-  // and the part of it spent in sendto.
+  // and the part of it spent in sendto (the rest is the server's code).
   struct DownlinkTime {
     std::int64_t total_ns, sendto_ns;
   };
@@ -196,7 +196,6 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     std::snprintf(l.text, sizeof l.text, fmt, args...);
     if (!line_q->Push(l)) ++lines_dropped;
   };
-  std::atomic<bool> done{false};
   auto should_stop = [&] {
     if (stop && stop->load(std::memory_order_relaxed)) return true;
     return o.duration_s > 0.0 && double(rt::MonotonicNs() - t_start) * 1e-9 >= o.duration_s;
@@ -253,13 +252,26 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     if (!g.note.empty()) p += " (" + g.note + ")";
     return p;
   };
+  // The downlink runs on DDS's own receive thread (Reader::OnData): the
+  // frame goes out to the FC from the thread that received it, one thread
+  // hop and one wake-up less per frame than a thread waiting on the reader.
+  // That thread enters the link threads' scheduling on its first frame (a
+  // second receive thread, e.g. UDP beside shared memory, on its own).
   std::string downlink_placement;
-  std::thread downlink([&] {
-    downlink_placement = enter_link_thread();
-    msg::SensorFrame f;
-    std::array<std::uint8_t, link::kDownlinkSize> buf{};
-    while (!done.load(std::memory_order_acquire)) {
-      if (!frames->WaitTake(&f, milliseconds(20))) continue;
+  std::array<pthread_t, 4> downlink_threads{};
+  std::size_t downlink_thread_count = 0;
+  msg::SensorFrame f;
+  std::array<std::uint8_t, link::kDownlinkSize> buf{};
+  auto on_frames = [&] {
+    const pthread_t self = pthread_self();
+    bool known = false;
+    for (std::size_t i = 0; i < downlink_thread_count; ++i) known = known || pthread_equal(downlink_threads[i], self);
+    if (!known && downlink_thread_count < downlink_threads.size()) {
+      downlink_threads[downlink_thread_count++] = self;
+      const std::string p = enter_link_thread();
+      if (downlink_placement.empty()) downlink_placement = p;
+    }
+    while (frames->Take(&f)) {
       const std::int64_t taken_ns = rt::MonotonicNs();  // the reader handed the sample over
       count_taken(f.run_id(), f.seq());
       dds_hop_out.Record(taken_ns - static_cast<std::int64_t>(f.send_mono_ns()));
@@ -304,7 +316,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
         (void)downlink_time_q->Push({sent_ns - taken_ns, sent_ns - send_ns});
       }
     }
-  });
+  };
 
   // Log writer.
   std::atomic<std::uint64_t> log_rows{0}, log_rotations{0}, log_lines{0};
@@ -350,9 +362,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   auto monitor = std::make_unique<LinkMonitor>(o.monitor);
   LinkCounters previous_runs{};
   rt::LatencyHistogram rtt_all, fc_all, network_all, rtt_window;
-  // The server's own time, whole session, and the parts of it in the kernel's
-  // sendto and in DDS's write.
-  rt::LatencyHistogram server_downlink, server_uplink, downlink_sendto, uplink_write;
+  // The server's time, whole session, and its parts: the server's code, the
+  // kernel's sendto, the reply's delivery and wake-up, DDS's write.
+  rt::LatencyHistogram server_downlink, server_uplink, downlink_code, downlink_sendto, uplink_wake, uplink_code,
+      uplink_write;
   // Rejections logged so far, by reason (ReasonName); across runs.
   std::array<std::uint64_t, kReasonCount> rejections_seen{};
   auto log_rejection = [&](std::size_t reason, const char* fmt, auto... args) {
@@ -417,6 +430,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     DownlinkTime dl{};
     while (downlink_time_q->Pop(&dl)) {
       server_downlink.Record(dl.total_ns);
+      downlink_code.Record(dl.total_ns - dl.sendto_ns);
       downlink_sendto.Record(dl.sendto_ns);
     }
   };
@@ -533,6 +547,9 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     rtt_summary.Reset();
   };
 
+  // The downlink from here (after the log thread was made: this thread may
+  // take the first frames itself, and enter the link threads' scheduling).
+  frames->OnData(on_frames);
   // The uplink thread is this one; the log thread was made before, and
   // stays SCHED_OTHER.
   const std::string uplink_placement = enter_link_thread();
@@ -596,7 +613,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
         publish_command(u.run_id, u.echo_seq, msg::COMMAND_FC, u.delta_right_rad, u.delta_left_rad, u.tau_right,
                         u.tau_left);
         const std::int64_t written_ns = rt::MonotonicNs();  // write() returned
+        // The three parts add up to the whole, exchange by exchange.
         server_uplink.Record(written_ns - dg.rx_mono_ns);
+        uplink_wake.Record(dg.returned_mono_ns - dg.rx_mono_ns);
+        uplink_code.Record(write_ns - dg.returned_mono_ns);
         uplink_write.Record(written_ns - write_ns);
         telemetry_msg.run_id(u.run_id);
         telemetry_msg.frame_seq(u.echo_seq);
@@ -651,9 +671,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
       write_summary(false);
     }
   }
-  done.store(true, std::memory_order_release);
-  frames->Wake();
-  downlink.join();
+  frames->OnData({});  // returns once a frame in progress has gone out
   drain_sent();
   if (have_run) publish_stats();
   uplink_done.store(true, std::memory_order_release);
@@ -677,12 +695,16 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
   res.network = network_all.Summary();
   res.dds_hop_out = dds_hop_out.Summary();
   if (o.fifo_priority > 0) rt::ReturnToNormal();
+  if (downlink_placement.empty()) downlink_placement = uplink_placement;  // no frame came
   res.placement = downlink_placement == uplink_placement
                       ? downlink_placement
                       : "downlink " + downlink_placement + ", uplink " + uplink_placement;
   res.server_downlink = server_downlink.Summary();
   res.server_uplink = server_uplink.Summary();
+  res.server_downlink_code = downlink_code.Summary();
   res.server_downlink_sendto = downlink_sendto.Summary();
+  res.server_uplink_wake = uplink_wake.Summary();
+  res.server_uplink_code = uplink_code.Summary();
   res.server_uplink_write = uplink_write.Summary();
   res.log_lines = log_lines.load();
   res.log_lines_dropped = lines_dropped;
@@ -769,9 +791,12 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   os << LatencyLine("FC processing (its receive -> send)", r.fc_time);
   os << LatencyLine("network (round trip - FC processing)", r.network);
   os << LatencyLine("server downlink (DDS take -> sendto returned)", r.server_downlink);
-  os << LatencyLine("  of which sendto", r.server_downlink_sendto);
+  os << LatencyLine("  server code (take -> sendto called)", r.server_downlink_code);
+  os << LatencyLine("  kernel (inside sendto)", r.server_downlink_sendto);
   os << LatencyLine("server uplink (reply stamp -> command written)", r.server_uplink);
-  os << LatencyLine("  of which DataWriter::write", r.server_uplink_write);
+  os << LatencyLine("  kernel (stamp -> recvmsg returned)", r.server_uplink_wake);
+  os << LatencyLine("  server code (recvmsg -> write called)", r.server_uplink_code);
+  os << LatencyLine("  DDS (inside DataWriter::write)", r.server_uplink_write);
   os << "  link threads: " << r.placement << "\n";
   char b[160];
   std::snprintf(b, sizeof b, "  RFC 3550 jitter of the round trip %.1f us; CPU %.2f s over %.1f s (%.2f %% of one core)\n",
@@ -807,8 +832,11 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"dds_hop_out\": " << LatencyJson(r.dds_hop_out) << ",\n  \"rtt\": " << LatencyJson(r.rtt)
      << ",\n  \"fc_time\": " << LatencyJson(r.fc_time) << ",\n  \"network\": " << LatencyJson(r.network)
      << ",\n  \"server_downlink\": " << LatencyJson(r.server_downlink)
+     << ",\n  \"server_downlink_code\": " << LatencyJson(r.server_downlink_code)
      << ",\n  \"server_downlink_sendto\": " << LatencyJson(r.server_downlink_sendto)
      << ",\n  \"server_uplink\": " << LatencyJson(r.server_uplink)
+     << ",\n  \"server_uplink_wake\": " << LatencyJson(r.server_uplink_wake)
+     << ",\n  \"server_uplink_code\": " << LatencyJson(r.server_uplink_code)
      << ",\n  \"server_uplink_write\": " << LatencyJson(r.server_uplink_write)
      << ",\n  \"placement\": " << rt::JsonQuote(r.placement) << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
      << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <new>
@@ -462,6 +463,14 @@ struct ReaderImpl final : fdds::DataReaderListener {
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     matched.Set(s.current_count);
   }
+  // Reader::OnData's callback, called under its mutex: calls never overlap,
+  // and replacing it waits for a call in progress.
+  std::mutex on_data_mutex;
+  std::function<void()> on_data;
+  void on_data_available(fdds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(on_data_mutex);
+    if (on_data) on_data();
+  }
 };
 
 void WriterImplDeleter::operator()(WriterImpl* p) const noexcept { delete p; }
@@ -538,6 +547,15 @@ bool UntypedReader::WaitTake(void* sample, std::chrono::nanoseconds timeout, Sam
 }
 
 void UntypedReader::Wake() noexcept { impl_->wake.set_trigger_value(true); }
+
+void UntypedReader::OnData(std::function<void()> f) noexcept {
+  fdds::StatusMask mask = fdds::StatusMask::subscription_matched();
+  if (f) mask << fdds::StatusMask::data_available();
+  std::lock_guard<std::mutex> lock(impl_->on_data_mutex);
+  impl_->on_data = std::move(f);
+  (void)impl_->reader->set_listener(impl_.get(), mask);
+  if (impl_->on_data) impl_->on_data();  // the samples that came before
+}
 
 int UntypedReader::matched() const noexcept { return impl_->matched.Get(); }
 

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -17,6 +18,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -480,6 +482,70 @@ TEST(WaitTake, WakeEndsAWaitEarly) {
   const auto t2 = Clock::now();
   EXPECT_FALSE(r->WaitTake(&got, milliseconds(100)));
   EXPECT_GE(Clock::now() - t2, milliseconds(100));
+}
+
+// Reader::OnData: the samples are handed over by DDS as they arrive, in
+// order and none lost (reliable, each one awaited), the ones that came
+// before OnData too; OnData({}) ends the calls and leaves later samples to
+// Take. (Both participants are in this process: Fast DDS delivers within
+// the writer's write, on this thread; across processes it is DDS's
+// receive thread.)
+TEST(OnData, TakesEverySampleOnTheMiddlewaresThreadAndStops) {
+  const DdsConfig c = Config(TestPartition(), false);
+  auto pub = MustCreate(c);
+  auto sub = MustCreate(c);
+  ASSERT_TRUE(pub && sub);
+  std::string err;
+  auto w = pub->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kLockstep, &err);
+  auto r = sub->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kLockstep, &err);
+  ASSERT_TRUE(w && r) << err;
+  ASSERT_TRUE(w->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(r->WaitForMatch(1, kMatchTimeout));
+
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<std::uint64_t> seqs;
+  msg::SensorFrame got;
+  auto taken = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return seqs.size();
+  };
+  auto wait_for = [&](std::size_t n) {
+    std::unique_lock<std::mutex> lock(m);
+    return cv.wait_for(lock, std::chrono::seconds(5), [&] { return seqs.size() >= n; });
+  };
+
+  // One sample before OnData: taken by the call OnData makes at once.
+  ASSERT_TRUE(w->Write(Frame(0)));
+  std::this_thread::sleep_for(milliseconds(300));  // on loopback it has arrived by then
+  r->OnData([&] {
+    std::lock_guard<std::mutex> lock(m);
+    while (r->Take(&got)) seqs.push_back(got.seq());
+    cv.notify_all();
+  });
+  ASSERT_TRUE(wait_for(1));
+  constexpr std::uint64_t kSamples = 40;
+  for (std::uint64_t k = 1; k < kSamples; ++k) {
+    ASSERT_TRUE(w->Write(Frame(k)));
+    ASSERT_TRUE(wait_for(k + 1)) << "sample " << k << " never handed over";
+  }
+  r->OnData({});
+  ASSERT_TRUE(w->Write(Frame(kSamples)));
+  std::this_thread::sleep_for(milliseconds(300));
+  EXPECT_EQ(taken(), kSamples) << "a call after OnData({})";
+  {
+    std::lock_guard<std::mutex> lock(m);
+    for (std::uint64_t k = 0; k < kSamples; ++k) ASSERT_EQ(seqs[k], k);
+  }
+  // The sample written after OnData({}) waits for Take.
+  const auto t1 = Clock::now();
+  bool found = false;
+  while (!found && Clock::now() - t1 < std::chrono::seconds(5)) {
+    found = r->Take(&got);
+    if (!found) std::this_thread::sleep_for(milliseconds(5));
+  }
+  ASSERT_TRUE(found);
+  EXPECT_EQ(got.seq(), kSamples);
 }
 
 }  // namespace

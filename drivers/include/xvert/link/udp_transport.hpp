@@ -120,6 +120,7 @@ class UdpTransport {
     std::size_t len = 0;         // bytes written to buf (<= cap)
     std::size_t wire_len = 0;    // the datagram's size on the wire (> len when truncated)
     std::int64_t rx_mono_ns = 0; // CLOCK_MONOTONIC receive time, see the file comment
+    std::int64_t returned_mono_ns = 0;  // CLOCK_MONOTONIC right after recvmsg returned it
     bool kernel_timestamp = false;
     sockaddr_in source{};
     bool truncated = false;      // MSG_TRUNC: larger than cap; the caller counts it as oversized

@@ -92,6 +92,7 @@ class FcLink {
     std::size_t len = 0;           // bytes written to the buffer
     std::size_t wire_len = 0;      // the message's real size (UDP: recvmsg with MSG_TRUNC), >= len
     std::int64_t rx_mono_ns = 0;   // CLOCK_MONOTONIC receive time (see the file comment)
+    std::int64_t returned_mono_ns = 0;  // CLOCK_MONOTONIC when the kernel handed it over (recvmsg returned)
     bool kernel_timestamp = false;
     bool truncated = false;        // larger than the buffer: the caller counts it as too long
     char source[40] = {};          // "a.b.c.d:port" (UDP) or "CAN can0 id 0x121", for log lines

@@ -93,9 +93,16 @@ struct ServerResult {
   //                    round trip) -> its command handed to DDS
   //                    (DataWriter::write returned); forwarded replies only
   rt::LatencySummary server_downlink, server_uplink;
-  // Their parts in the kernel's sendto (the downlink's) and in DDS's write
-  // (the command's): what the server's own code does not decide.
-  rt::LatencySummary server_downlink_sendto, server_uplink_write;
+  // Their parts, each measured, adding up to the whole exchange by exchange:
+  //   downlink = code (take -> sendto called) + sendto (inside the kernel's
+  //              sendto; on loopback it also runs the receiver's side)
+  //   uplink   = wake (receive stamp -> recvmsg returned: the kernel's
+  //              delivery and the thread's wake-up) + code (recvmsg returned
+  //              -> DataWriter::write called) + write (inside DDS's write)
+  // The two code parts are the server's own processing; the others are the
+  // kernel's and the middleware's, which the server's code does not decide.
+  rt::LatencySummary server_downlink_code, server_downlink_sendto, server_uplink_wake, server_uplink_code,
+      server_uplink_write;
   // Rejected replies by reason (drivers/PROTOCOL.md, "What each side does
   // on every error", names them): decode_errors indexed by
   // link::DecodeError (a datagram larger than an uplink is `too long`),

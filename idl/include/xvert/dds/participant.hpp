@@ -24,6 +24,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -246,6 +247,7 @@ class UntypedReader {
   bool Take(void* sample, SampleMeta* meta = nullptr) noexcept;
   bool WaitTake(void* sample, std::chrono::nanoseconds timeout, SampleMeta* meta = nullptr) noexcept;
   void Wake() noexcept;
+  void OnData(std::function<void()> f) noexcept;
   int matched() const noexcept;
   bool WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept;
   std::uint64_t LostSamples() const noexcept;
@@ -293,6 +295,14 @@ class Reader {
   }
   // Ends a WaitTake from another thread (a GuardCondition), for a clean stop.
   void Wake() noexcept { r_.Wake(); }
+  // Instead of WaitTake on a thread of the caller's: f is called on DDS's
+  // own receive thread whenever samples have arrived (the listener's
+  // DATA_AVAILABLE), and takes them with Take; once at once, too, for any
+  // that came before. One thread hop and one wake-up less per sample. A
+  // reader is used this way or with WaitTake, not both. Calls never
+  // overlap; OnData({}) ends them, and returns once a call in progress has
+  // returned. f runs on a middleware thread: no blocking in it.
+  void OnData(std::function<void()> f) noexcept { r_.OnData(std::move(f)); }
   // Writers currently matched.
   int matched() const noexcept { return r_.matched(); }
   bool WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept { return r_.WaitForMatch(n, timeout); }
