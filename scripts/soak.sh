@@ -3,6 +3,9 @@
 #
 #   scripts/soak.sh --duration S [--summary-every S] [--controller BNC|NDI|INDI] [--out DIR]
 #                   [--log-max-mb M] [--log-keep K] [--rss-every S] [--warmup S] [--rss-bound-kib K]
+#                   [--domain D]  (the DDS domain of every process; default: the rig's, config/rig.yaml)
+#                   [--server-fifo P] [--fc-fifo P]  (SCHED_FIFO priorities of the server's link threads and
+#                                 the emulated FC's loop, as on a rig; default 0: SCHED_OTHER)
 #   BUILD=/path/to/build scripts/soak.sh ...      (default: $ROOT/build)
 #
 # Runs, as scripts/hitl_loop.sh does (ports and DDS partition of this run's
@@ -31,7 +34,8 @@ set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
 DURATION="" SUMMARY=60 CONTROLLER=INDI OUT="$ROOT/out/soak" LOG_MAX_MB=64 LOG_KEEP=8 RSS_EVERY=2 WARMUP=60
-RSS_BOUND_KIB=1024 LOST_MS=100 GAINS="$ROOT/config/gains/hitl.yaml"
+RSS_BOUND_KIB=1024 LOST_MS=100 GAINS="$ROOT/config/gains/hitl.yaml" DOMAIN_OPT=()
+SERVER_FIFO=0 FC_FIFO=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) DURATION=$2; shift 2 ;;
@@ -43,6 +47,9 @@ while [ $# -gt 0 ]; do
     --rss-every) RSS_EVERY=$2; shift 2 ;;
     --warmup) WARMUP=$2; shift 2 ;;
     --rss-bound-kib) RSS_BOUND_KIB=$2; shift 2 ;;
+    --domain) DOMAIN_OPT=(--domain "$2"); shift 2 ;;
+    --server-fifo) SERVER_FIFO=$2; shift 2 ;;
+    --fc-fifo) FC_FIFO=$2; shift 2 ;;
     *) echo "soak: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -82,19 +89,19 @@ PY
 
 echo "[soak] ${DURATION} s of the HITL loop ($CONTROLLER, HITL gains), summaries every ${SUMMARY} s, out $OUT" >&2
 "$BUILD/controllers/xvert_fc_emulator" --bind 127.0.0.1 --port "$FC_PORT" --server 127.0.0.1 \
-  --controller "$CONTROLLER" --gains "$GAINS" --quiet --stats-json "$OUT/fc_emulator.json" \
+  --controller "$CONTROLLER" --gains "$GAINS" --fifo "$FC_FIFO" --quiet --stats-json "$OUT/fc_emulator.json" \
   --summary-every-s "$SUMMARY" --summary-jsonl "$OUT/fc_emulator.summary.jsonl" \
   >"$OUT/fc_emulator.txt" 2>"$OUT/fc_emulator.err" &
 PID[fc_emulator]=$!
-"$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$FC_PORT" --bind "127.0.0.1:$SERVER_PORT" --partition "$PART" \
-  --lost-ms "$LOST_MS" --latency-log "$OUT/latency_log.csv" --latency-log-max-mb "$LOG_MAX_MB" \
+"$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$FC_PORT" --bind "127.0.0.1:$SERVER_PORT" --partition "$PART" "${DOMAIN_OPT[@]}" \
+  --lost-ms "$LOST_MS" --fifo "$SERVER_FIFO" --latency-log "$OUT/latency_log.csv" --latency-log-max-mb "$LOG_MAX_MB" \
   --latency-log-keep "$LOG_KEEP" --report-json "$OUT/hil_server.json" --quiet \
   --summary-every-s "$SUMMARY" --summary-jsonl "$OUT/hil_server.summary.jsonl" \
   >"$OUT/hil_server.txt" 2>"$OUT/hil_server.err" &
 PID[hil_server]=$!
 READERS=1  # of the frames: the server, and the monitor when it runs (else the first could be the monitor alone)
 if [ -x "$MONITOR_BIN" ]; then
-  "$MONITOR_BIN" --partition "$PART" --json >"$OUT/monitor.jsonl" 2>"$OUT/monitor.err" &
+  "$MONITOR_BIN" --partition "$PART" "${DOMAIN_OPT[@]}" --json >"$OUT/monitor.jsonl" 2>"$OUT/monitor.err" &
   PID[monitor]=$!
   READERS=2
 else
@@ -102,7 +109,7 @@ else
 fi
 sleep 0.5
 "$BUILD/rt_sim/xvert_rt_sim" --mode hitl --soak --duration "$DURATION" --controller "$CONTROLLER" --gains "$GAINS" \
-  --partition "$PART" --wait-readers "$READERS" --quiet --report-json "$OUT/rt_sim.json" \
+  --partition "$PART" "${DOMAIN_OPT[@]}" --wait-readers "$READERS" --quiet --report-json "$OUT/rt_sim.json" \
   --truth-csv "$OUT/truth.csv" --truth-max-mb "$LOG_MAX_MB" --truth-keep "$LOG_KEEP" \
   --summary-every-s "$SUMMARY" --summary-jsonl "$OUT/rt_sim.summary.jsonl" \
   >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err" &
