@@ -7,6 +7,7 @@
 #
 #   xvert_rt            rt_sim/rt           libc, pthread (zlib optional)
 #   xvert_yaml          rt_sim/yaml         yaml-cpp
+#   xvert_ranks         rt_sim/ranks        MPI, when installed (campaigns over mpirun's ranks)
 #   xvert_ctrl          controllers         -  (portable, cross-compiled)
 #   xvert_ctrl_config   controllers/config  xvert_ctrl xvert_yaml Eigen
 #   xvert_link          drivers             -  (header-only, portable)
@@ -20,7 +21,7 @@
 #   xvert_sim_config    rt_sim/config       xvert_sim xvert_ctrl_config xvert_yaml
 #   xvert_rt_node       rt_sim/node         xvert_sim_config xvert_rt xvert_dds
 #   xvert_hil           hil_server          xvert_dds xvert_rt xvert_udp xvert_can xvert_link
-#   xvert_tune          hil_server          xvert_sim_config NLopt
+#   xvert_tune          hil_server          xvert_sim_config xvert_ranks NLopt
 #   xvert_monitor       hil_server          xvert_msgs xvert_rt
 #   xvert_mcap          hil_server          -  (the MCAP writer)
 #   xvert_mcap_rec      hil_server          xvert_mcap xvert_dds xvert_monitor
@@ -84,6 +85,7 @@ endfunction()
 
 add_subdirectory(rt_sim/rt)              # xvert_rt
 add_subdirectory(rt_sim/yaml)            # xvert_yaml
+add_subdirectory(rt_sim/ranks)           # xvert_ranks
 add_subdirectory(controllers)            # xvert_ctrl, xvert_ctrl_config
 add_subdirectory(drivers)                # xvert_link, xvert_udp, xvert_can; UDP tools
 add_subdirectory(controllers/exchange)   # xvert_fc_exchange

@@ -29,7 +29,7 @@ target_compile_options(xvert_hil PRIVATE ${XVERT_WARNINGS})
 
 add_library(xvert_tune STATIC src/latency_log.cpp src/tuner.cpp)
 target_include_directories(xvert_tune PUBLIC include)
-target_link_libraries(xvert_tune PUBLIC xvert_sim_config NLopt::nlopt Threads::Threads)
+target_link_libraries(xvert_tune PUBLIC xvert_sim_config xvert_ranks NLopt::nlopt Threads::Threads)
 target_compile_options(xvert_tune PRIVATE ${XVERT_WARNINGS})
 
 add_library(xvert_monitor STATIC src/monitor.cpp src/monitor_csv.cpp)

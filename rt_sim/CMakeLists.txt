@@ -38,6 +38,7 @@ foreach(app xvert_batch xvert_trim)
   target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
 endforeach()
 target_sources(xvert_batch PRIVATE apps/batch_campaign.cpp)
+target_link_libraries(xvert_batch PRIVATE xvert_ranks)
 
 add_library(xvert_rt_node STATIC node/command_check.cpp node/command_path_watch.cpp node/command_writer_gate.cpp node/rt_loop.cpp node/node.cpp)
 target_include_directories(xvert_rt_node PUBLIC node)

@@ -25,6 +25,7 @@ SCRATCH="$BUILD/graph_check"
 XVERT_LIBRARY_ORDER=(
   xvert_rt            # rt_sim/rt: clocks, timer, SCHED_FIFO, SPSC queue, histogram, files, metadata
   xvert_yaml          # rt_sim/yaml: the strict YAML engine
+  xvert_ranks         # rt_sim/ranks: the MPI ranks of a campaign (MPI optional)
   xvert_ctrl          # controllers: the portable flight code (also cross-compiled)
   xvert_ctrl_config   # controllers/config: the gains file
   xvert_link          # drivers: the FC-link wire protocol (header-only)
@@ -50,6 +51,7 @@ XVERT_LIBRARY_ORDER=(
 XVERT_FORBIDDEN=(
   "xvert_rt: xvert_yaml xvert_ctrl xvert_sim xvert_dds xvert_msgs fastrtps yaml-cpp"
   "xvert_yaml: xvert_rt xvert_ctrl xvert_sim xvert_dds fastrtps"
+  "xvert_ranks: xvert_rt xvert_yaml xvert_ctrl xvert_sim xvert_dds fastrtps"
   "xvert_ctrl: xvert_rt xvert_yaml yaml-cpp xvert_sim xvert_dds fastrtps"
   "xvert_sim: xvert_rt xvert_yaml yaml-cpp xvert_ctrl_config xvert_dds xvert_msgs fastrtps"
   "xvert_ctrl_config: xvert_rt xvert_sim xvert_dds fastrtps"

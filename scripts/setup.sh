@@ -63,6 +63,9 @@ PACKAGES=(
   # the Foxglove WebSocket bridge (xvert_foxglove_bridge): WebSocket++ over
   # standalone Asio, nlohmann JSON (node/npm for its tests: see tests/interop/mcap)
   libwebsocketpp-dev libasio-dev nlohmann-json3-dev
+  # Monte Carlo campaigns and robust tuning over many processes and hosts
+  # (mpirun; rt_sim/ranks): Open MPI
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()

@@ -202,6 +202,12 @@ add_test(NAME integration.batch_monte_carlo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/batch_monte_carlo.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.batch_monte_carlo PROPERTIES TIMEOUT 300)
 
+# A Monte Carlo campaign and a tuning under `mpirun -np 2`, bit for bit the
+# single process's (skipped without Open MPI).
+add_test(NAME integration.batch_mpi
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/batch_mpi.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.batch_mpi PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
+
 # Measure, re-tune, verify (scripts/retune.sh with BNC): about 3.5 minutes
 # of real-time loops and one tuning run.
 add_test(NAME integration.retune_verify

@@ -247,6 +247,7 @@ struct Common {
   std::string fc_compute_spec;
   sim::ApplyMode apply = sim::ApplyMode::kArrival;
   sim::DelayModel fc_compute;
+  const xvert::ranks::World* world = nullptr;  // under mpirun: the evaluations' flights spread over the ranks
 
   // After parsing: the command-path settings from their names. Throws on a
   // bad --fc-compute.
@@ -292,6 +293,7 @@ struct Common {
     p.threads = threads;
     p.apply = apply;
     p.fc_compute = fc_compute;
+    p.world = world;
     return p;
   }
 };
@@ -410,6 +412,8 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
   }
   js << "}\n}\n";
 
+  // Under mpirun every rank has the same result; the root alone writes.
+  if (!c.world->root()) return 0;
   // What is written must read back as a preset, before it takes the name.
   WriteAtomically(out_path, yaml, [](const std::string& f) { (void)sim::LoadGains(f); });
   if (!header_path.empty()) WriteHeader(out_path, c.cfg, kind, header_path);
@@ -479,7 +483,7 @@ int RunMargin(const Common& c, const std::vector<std::string>& gains, const std:
       }
     }
   }
-  if (!csv_path.empty()) {
+  if (!csv_path.empty() && c.world->root()) {
     WriteAtomically(csv_path, csv.str());
     std::printf("\nwrote %s\n", csv_path.c_str());
   }
@@ -489,9 +493,14 @@ int RunMargin(const Common& c, const std::vector<std::string>& gains, const std:
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun: each evaluation's flights spread over the ranks; the root
+  // alone prints and writes (rt_sim/ranks/include/xvert/ranks/world.hpp).
+  const xvert::ranks::World world(&argc, &argv);
+  if (!world.root() && std::freopen("/dev/null", "w", stdout) == nullptr) return 2;
   CLI::App app{"Re-tune BNC, NDI or INDI for the measured communication delay, and sweep the delay margin"};
   app.require_subcommand(1);
   Common common;
+  common.world = &world;
   DelaySource src;
   src.rig_path = common.root + "/config/rig.yaml";
 

@@ -166,20 +166,25 @@ Evaluation Evaluate(const TuneProblem& p, const sim::GainPreset& gains, const si
 
   const std::size_t n = p.seeds.size();
   std::vector<SeedScore> scores(n);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < n;) {
+  // This rank's block of the seeds (all of them in one process).
+  const ranks::World one;
+  const ranks::World& world = p.world ? *p.world : one;
+  const auto [first, end] = world.Block(n);
+  std::atomic<std::size_t> next{first};
+  auto work = [&, end = end] {
+    for (std::size_t i; (i = next.fetch_add(1)) < end;) {
       sim::SilSetup s = base;
       s.seed = p.seeds[i];
       scores[i] = ScoreFlight(sim::RunSil(s), p.weights);
     }
   };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t threads = std::min<std::size_t>(n, p.threads > 0 ? std::size_t(p.threads) : cores);
+  const std::size_t threads = std::min<std::size_t>(end - first, p.threads > 0 ? std::size_t(p.threads) : cores);
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+  ranks::Share(world, &scores);
 
   Evaluation ev;
   ev.seeds = static_cast<int>(n);
@@ -301,7 +306,7 @@ TuneResult Tune(const TuneProblem& p, const sim::GainPreset& start, const TuneOp
     opt.set_upper_bounds(std::vector<double>(dim, 1.0));
     opt.set_maxeval(budget);
     opt.set_xtol_rel(o.xtol_rel);
-    opt.set_maxtime(std::max(1.0, o.max_seconds - Seconds(t0)));
+    if (!p.world || p.world->size() == 1) opt.set_maxtime(std::max(1.0, o.max_seconds - Seconds(t0)));
     opt.set_initial_step(std::vector<double>(dim, 0.15));
     using Score = decltype(score);
     opt.set_min_objective(

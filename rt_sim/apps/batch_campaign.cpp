@@ -116,7 +116,13 @@ int RunCampaign(const sim::LoadedExperiment& e, const sim::ExperimentConfig& cfg
       for (std::size_t i = 0; i < plants.size(); ++i) jobs.push_back({k, p, i});
   std::vector<sim::FlightOutcome> out(jobs.size());
   const auto t0 = std::chrono::steady_clock::now();
-  sim::ParallelFor(jobs.size(), o.threads, [&](std::size_t j) {
+  // This rank's block of the flights (all of them in one process), then
+  // every rank's results on every rank.
+  const ranks::World one;
+  const ranks::World& world = o.world ? *o.world : one;
+  const auto [first, end] = world.Block(jobs.size());
+  sim::ParallelFor(end - first, o.threads, [&, first = first](std::size_t i) {
+    const std::size_t j = first + i;
     const Job& job = jobs[j];
     const sim::PlantSample& plant = plants[job.sample];
     sim::SilSetup s = sim::MakeCampaignSetup(e, o.kinds[job.kind], dispersed ? &set : nullptr,
@@ -129,12 +135,14 @@ int RunCampaign(const sim::LoadedExperiment& e, const sim::ExperimentConfig& cfg
     s.apply = o.path.apply;
     out[j] = sim::Summarise(sim::RunSil(s));
   });
+  ranks::Share(world, &out);
+  if (!world.root()) return 0;
   const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto at = [&](std::size_t k, std::size_t p, std::size_t i) -> const sim::FlightOutcome& {
     return out[(k * factors.size() + p) * plants.size() + i];
   };
 
-  std::printf("\n%s: %zu plant%s (%s), FC model: %s, %zu flights in %.1f s (%.1f ms per flight of %.0f s)\n",
+  std::printf("\n%s: %zu plant%s (%s), FC model: %s, %zu flights in %.1f s on %s (%.1f ms per flight of %.0f s)\n",
               o.sweep_spec.empty() ? "Monte Carlo" : "FC-model mismatch sweep", plants.size(),
               plants.size() == 1 ? "" : "s",
               dispersed ? (o.dispersions_path + ", " + std::to_string(set.items.size()) +
@@ -142,7 +150,7 @@ int RunCampaign(const sim::LoadedExperiment& e, const sim::ExperimentConfig& cfg
                               .c_str()
                         : "nominal",
               e.fc_matches_plant ? "the plant's file" : cfg.fc_vehicle_path.c_str(), jobs.size(), elapsed_s,
-              1e3 * elapsed_s / static_cast<double>(jobs.size()), e.maneuver.end_time_s);
+              world.Describe(), 1e3 * elapsed_s / static_cast<double>(jobs.size()), e.maneuver.end_time_s);
 
   std::vector<std::string> csvs;
   if (o.sweep_spec.empty()) {

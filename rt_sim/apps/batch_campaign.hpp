@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "xvert/ranks/world.hpp"
 #include "xvert/sim/experiment.hpp"
 
 namespace xvert::batch {
@@ -25,6 +26,9 @@ struct CampaignOptions {
   bool plots = true;
   std::vector<ctrl::ControllerKind> kinds;
   sim::SilSetup path;            // the command path of every flight (delay, FC compute, apply)
+  // The ranks the flights are spread over (nullptr: this process alone).
+  // Every rank flies its block; only the root prints and writes.
+  const ranks::World* world = nullptr;
 };
 
 // Exit status: 0, or 2 on bad input (one line on stderr).

@@ -90,6 +90,10 @@ bool ParseSweep(const std::string& spec, std::vector<double>* out_ms) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun: a campaign's flights spread over the ranks; the root
+  // alone prints (rt_sim/ranks/include/xvert/ranks/world.hpp).
+  const xvert::ranks::World world(&argc, &argv);
+  if (!world.root() && std::freopen("/dev/null", "w", stdout) == nullptr) return 2;
   CLI::App app{"Fly the benchmark maneuver in SIL with BNC, NDI and INDI and compare with the paper's Table 1"};
   const std::string root = XVERT_SOURCE_DIR;
   sim::ExperimentConfig cfg = sim::DefaultExperimentConfig(root);
@@ -217,7 +221,13 @@ int main(int argc, char** argv) {
               e.trim.omega0_radps, sim::paper::kOmega0, e.trim.tau_t0, sim::paper::kTauT0, e.trim.omega_max_radps,
               sim::paper::kOmegaMax);
 
+  if (world.size() > 1 && !campaign) {
+    std::fprintf(stderr, "xvert_batch: under mpirun only the Monte Carlo and the sweeps (--dispersions, "
+                         "--sweep-fc-scale) are spread over the ranks; run the other modes as one process\n");
+    return 2;
+  }
   if (campaign) {
+    mc.world = &world;
     mc.root = root;
     mc.out_dir = out_dir;
     mc.seed = seed;

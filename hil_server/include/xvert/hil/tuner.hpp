@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "xvert/ctrl/types.hpp"
+#include "xvert/ranks/world.hpp"
 #include "xvert/sim/delay_model.hpp"
 #include "xvert/sim/experiment.hpp"
 
@@ -80,7 +81,13 @@ struct TuneProblem {
   sim::DelayModel fc_compute;
   ObjectiveWeights weights;
   double flown_rms_q_max = 0.05;  // mean RMS_q above this does not count as flown
-  int threads = 0;                // 0: one per available core
+  int threads = 0;                // 0: one per available core (in each rank)
+  // The ranks an evaluation's flights are spread over (nullptr: this process
+  // alone). Every rank runs the same search and gets the same objective, so
+  // all take the same steps; under more than one rank the evaluation budget
+  // alone ends the search (a time budget would end it at different
+  // evaluations on different ranks).
+  const ranks::World* world = nullptr;
 };
 
 // Flies `gains` over the problem's seeds under its delay (or under `delay`
