@@ -19,6 +19,7 @@ loop:
   stale_after_periods: 2       # the command path is stale after this many periods without a new command
   failsafe: hold               # then: hold (keep the last command, report), hover, motors_off or stop
   dds_cpu: 0                   # CPU of the DDS threads (-1: not pinned)
+  dds_priority: 0              # their SCHED_FIFO priority, below the loop's (0: SCHED_OTHER)
 
 fc_link:                       # hil_server <-> flight controller (drivers/PROTOCOL.md); its flags override
   transport: udp               # udp | can

@@ -4,8 +4,9 @@
 #   scripts/soak.sh --duration S [--summary-every S] [--controller BNC|NDI|INDI] [--out DIR]
 #                   [--log-max-mb M] [--log-keep K] [--rss-every S] [--warmup S] [--rss-bound-kib K]
 #                   [--domain D]  (the DDS domain of every process; default: the rig's, config/rig.yaml)
-#                   [--server-fifo P] [--fc-fifo P]  (SCHED_FIFO priorities of the server's link threads and
-#                                 the emulated FC's loop, as on a rig; default 0: SCHED_OTHER)
+#                   [--server-fifo P] [--fc-fifo P] [--dds-priority P]  (SCHED_FIFO priorities of the
+#                                 server's link threads, the emulated FC's loop, and the DDS threads of
+#                                 rt_sim and the server, as on a rig; default 0: SCHED_OTHER, the rig's for DDS)
 #   BUILD=/path/to/build scripts/soak.sh ...      (default: $ROOT/build)
 #
 # Runs, as scripts/hitl_loop.sh does (ports and DDS partition of this run's
@@ -35,7 +36,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
 DURATION="" SUMMARY=60 CONTROLLER=INDI OUT="$ROOT/out/soak" LOG_MAX_MB=64 LOG_KEEP=8 RSS_EVERY=2 WARMUP=60
 RSS_BOUND_KIB=1024 LOST_MS=100 GAINS="$ROOT/config/gains/hitl.yaml" DOMAIN_OPT=()
-SERVER_FIFO=0 FC_FIFO=0
+SERVER_FIFO=0 FC_FIFO=0 DDS_PRIO=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) DURATION=$2; shift 2 ;;
@@ -50,6 +51,7 @@ while [ $# -gt 0 ]; do
     --domain) DOMAIN_OPT=(--domain "$2"); shift 2 ;;
     --server-fifo) SERVER_FIFO=$2; shift 2 ;;
     --fc-fifo) FC_FIFO=$2; shift 2 ;;
+    --dds-priority) DDS_PRIO=(--dds-priority "$2"); shift 2 ;;
     *) echo "soak: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -94,7 +96,7 @@ echo "[soak] ${DURATION} s of the HITL loop ($CONTROLLER, HITL gains), summaries
   >"$OUT/fc_emulator.txt" 2>"$OUT/fc_emulator.err" &
 PID[fc_emulator]=$!
 "$BUILD/hil_server/xvert_hil_server" --fc "127.0.0.1:$FC_PORT" --bind "127.0.0.1:$SERVER_PORT" --partition "$PART" "${DOMAIN_OPT[@]}" \
-  --lost-ms "$LOST_MS" --fifo "$SERVER_FIFO" --latency-log "$OUT/latency_log.csv" --latency-log-max-mb "$LOG_MAX_MB" \
+  --lost-ms "$LOST_MS" --fifo "$SERVER_FIFO" "${DDS_PRIO[@]}" --latency-log "$OUT/latency_log.csv" --latency-log-max-mb "$LOG_MAX_MB" \
   --latency-log-keep "$LOG_KEEP" --report-json "$OUT/hil_server.json" --quiet \
   --summary-every-s "$SUMMARY" --summary-jsonl "$OUT/hil_server.summary.jsonl" \
   >"$OUT/hil_server.txt" 2>"$OUT/hil_server.err" &
@@ -109,7 +111,7 @@ else
 fi
 sleep 0.5
 "$BUILD/rt_sim/xvert_rt_sim" --mode hitl --soak --duration "$DURATION" --controller "$CONTROLLER" --gains "$GAINS" \
-  --partition "$PART" "${DOMAIN_OPT[@]}" --wait-readers "$READERS" --quiet --report-json "$OUT/rt_sim.json" \
+  --partition "$PART" "${DOMAIN_OPT[@]}" "${DDS_PRIO[@]}" --wait-readers "$READERS" --quiet --report-json "$OUT/rt_sim.json" \
   --truth-csv "$OUT/truth.csv" --truth-max-mb "$LOG_MAX_MB" --truth-keep "$LOG_KEEP" \
   --summary-every-s "$SUMMARY" --summary-jsonl "$OUT/rt_sim.summary.jsonl" \
   >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err" &

@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
   int fifo = 0;
   app.add_option("--fifo", fifo, "run the downlink and uplink threads SCHED_FIFO at this priority (0: SCHED_OTHER)")
       ->check(CLI::Range(0, 99));
+  int dds_priority = -1;
+  app.add_option("--dds-priority", dds_priority,
+                 "SCHED_FIFO priority of the DDS threads (0: SCHED_OTHER; default: the rig's loop.dds_priority)")
+      ->check(CLI::Range(0, 99));
   app.add_option("--dscp", dscp, "DSCP of the FC link's datagrams");
   app.add_option("--socket-priority", sock_priority, "SO_PRIORITY of the FC link's socket");
   app.add_flag("--quiet", quiet, "no progress lines");
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
       throw std::runtime_error((app.count("--partition") > 0 ? std::string("--partition") : rig_path) + ": " + why);
     o.dds.participant_name = std::string(xvert::dds::role::kServer);
     o.cpu = cpu >= -1 ? cpu : rig.dds_cpu;
+    o.dds_priority = dds_priority >= 0 ? dds_priority : rig.dds_priority;
     o.rig_name = o.dds.rig_name;
     o.rate_hz = rig.rate_hz;
     // The FC link from the rig's fc_link section, unless a flag says otherwise.

@@ -129,6 +129,10 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     res.error = "FC link: " + err;
     return res;
   }
+  // Fast DDS's threads inherit this thread's scheduling while the
+  // participant and its endpoints are made (rt::ScopedFifo).
+  auto dds_fifo = std::make_unique<rt::ScopedFifo>(o.dds_priority);
+  res.dds_priority_granted = o.dds_priority > 0 && dds_fifo->granted();
   auto participant = dds::Participant::Create(o.dds, &err);
   if (!participant) {
     res.error = "DDS participant: " + err;
@@ -148,6 +152,7 @@ ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {
     res.error = "DDS endpoints: " + err;
     return res;
   }
+  dds_fifo.reset();
   rt::RotatingFile log;
   if (!o.latency_log_path.empty()) {
     // One comment line of metadata, then the header (readers that take '#'
@@ -797,7 +802,10 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   os << LatencyLine("  kernel (stamp -> recvmsg returned)", r.server_uplink_wake);
   os << LatencyLine("  server code (recvmsg -> write called)", r.server_uplink_code);
   os << LatencyLine("  DDS (inside DataWriter::write)", r.server_uplink_write);
-  os << "  link threads: " << r.placement << "\n";
+  os << "  link threads: " << r.placement << "; DDS threads: "
+     << (r.dds_priority_granted ? "SCHED_FIFO " + std::to_string(o.dds_priority)
+                                : std::string(o.dds_priority > 0 ? "SCHED_OTHER (SCHED_FIFO refused)" : "SCHED_OTHER"))
+     << "\n";
   char b[160];
   std::snprintf(b, sizeof b, "  RFC 3550 jitter of the round trip %.1f us; CPU %.2f s over %.1f s (%.2f %% of one core)\n",
                 r.jitter_ns * 1e-3, r.cpu_seconds, r.wall_seconds,
@@ -838,7 +846,8 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"server_uplink_wake\": " << LatencyJson(r.server_uplink_wake)
      << ",\n  \"server_uplink_code\": " << LatencyJson(r.server_uplink_code)
      << ",\n  \"server_uplink_write\": " << LatencyJson(r.server_uplink_write)
-     << ",\n  \"placement\": " << rt::JsonQuote(r.placement) << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
+     << ",\n  \"placement\": " << rt::JsonQuote(r.placement)
+     << ",\n  \"dds_priority\": " << (r.dds_priority_granted ? o.dds_priority : 0) << ",\n  \"cpu_seconds\": " << r.cpu_seconds << ",\n  \"wall_seconds\": " << r.wall_seconds
      << ",\n  \"log_rows\": " << r.log_rows << ",\n  \"log_dropped\": " << r.log_dropped
      << ",\n  \"log_write_lost\": " << r.log_write_lost << ",\n  \"log_rows_on_disk\": " << r.log_rows_on_disk
      << ",\n  \"log_write_error\": " << rt::JsonQuote(r.log_write_error)

@@ -108,6 +108,11 @@ int main(int argc, char** argv) {
   app.add_option("--fc-compute-seed", compute_seed, "seed of the FC compute time's draws (the batch replay's: 11)");
   std::string failsafe_name;
   int stale_after = 0;
+  int dds_priority = -1;
+  app.add_option("--dds-priority", dds_priority,
+                 "SCHED_FIFO priority of the DDS threads, below the loop's (0: SCHED_OTHER; default: the rig's "
+                 "loop.dds_priority)")
+      ->check(CLI::Range(0, 99));
   app.add_option("--failsafe", failsafe_name,
                  "HITL, lockstep: what the plant gets once the command path is stale: hold | hover | motors_off | "
                  "stop (overrides the rig's loop.failsafe)")
@@ -207,6 +212,7 @@ int main(int argc, char** argv) {
   o.responder = responder;
   o.responder_fc = s.fc;
   o.publisher_cpu = rig.dds_cpu;
+  o.dds_priority = dds_priority >= 0 ? dds_priority : rig.dds_priority;
   o.truth_csv_path = truth_csv;
   o.progress = !quiet;
   o.config_hash = e.config_hash;

@@ -378,6 +378,11 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   const cpu_set_t& original_mask = caller_mask.mask;
   rt::PinCurrentThread(o.publisher_cpu);
 
+  // Every thread Fast DDS makes for the participant and its endpoints
+  // inherits this thread's scheduling: SCHED_FIFO at loop.dds_priority, so
+  // that a command reaches the loop's reader on time on a busy machine.
+  auto dds_fifo = std::make_unique<rt::ScopedFifo>(o.dds_priority);
+  res.dds_priority_granted = o.dds_priority > 0 && dds_fifo->granted();
   std::string err;
   // Discovery data: which participant wrote a command (the server's role,
   // command_writer_gate.hpp), and which role a frame reader has.
@@ -429,6 +434,8 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
       return res;
     }
   }
+
+  dds_fifo.reset();  // the DDS threads are made
 
   if (o.wait_for_readers > 0) {
     const auto timeout = milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0));
@@ -769,7 +776,10 @@ std::string FormatReport(const NodeOptions& o, const NodeResult& r) {
   os << "rt_sim report: mode " << ToString(o.loop.mode) << ", " << s.rate_hz << " Hz, " << s.steps << " steps ("
      << s.sim_time_s << " s)" << (r.interrupted ? ", interrupted" : "") << "\n";
   os << "  real-time: " << (s.realtime ? "yes" : "NO (not a real-time run)") << ", SCHED_FIFO priority "
-     << s.priority << ", cpu " << s.cpu << ", DDS threads on cpu " << o.publisher_cpu << ", cpu_dma_latency "
+     << s.priority << ", cpu " << s.cpu << ", DDS threads on cpu " << o.publisher_cpu
+     << (r.dds_priority_granted ? " at SCHED_FIFO " + std::to_string(o.dds_priority)
+                                : std::string(o.dds_priority > 0 ? " (SCHED_FIFO refused)" : ""))
+     << ", cpu_dma_latency "
      << (r.cpu_dma_latency_us >= 0 ? std::to_string(r.cpu_dma_latency_us) + " us" : std::string("not held"));
   if (!r.grant.note.empty()) os << " (" << r.grant.note << ")";
   os << "\n";
@@ -860,6 +870,7 @@ std::string ReportJson(const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"interrupted\": " << (r.interrupted ? "true" : "false")
      << ",\n  \"realtime\": " << (s.realtime ? "true" : "false") << ",\n  \"priority\": " << s.priority
      << ",\n  \"cpu\": " << s.cpu << ",\n  \"dds_cpu\": " << o.publisher_cpu
+     << ",\n  \"dds_priority\": " << (r.dds_priority_granted ? o.dds_priority : 0)
      << ",\n  \"cpu_dma_latency_us\": " << r.cpu_dma_latency_us << ",\n  \"realtime_note\": " << rt::JsonQuote(r.grant.note)
      << ",\n  \"config_hash\": " << rt::JsonQuote(o.config_hash)
      << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << SummaryJson(s.wakeup_total)

@@ -32,6 +32,7 @@ struct NodeOptions {
   bool responder = false;
   ctrl::FlightControllerParams responder_fc;
   int publisher_cpu = -1;           // pin the DDS threads (-1: leave to the scheduler)
+  int dds_priority = 0;             // the DDS threads' SCHED_FIFO priority (0: SCHED_OTHER)
   std::string truth_csv_path;       // ground truth per step, written by the publisher thread
   std::uint64_t truth_max_bytes = 0;  // rotate the ground-truth CSV at this size (0: never; soak runs)
   int truth_keep = 4;                 // rotated ground-truth files kept (truth.csv.1 ...)
@@ -61,6 +62,7 @@ struct RepetitionStats {
 struct NodeResult {
   bool ok = false;
   std::string error;                // one line when !ok
+  bool dds_priority_granted = false;  // the DDS threads run SCHED_FIFO at dds_priority
   LoopStatsPod stats;               // cumulative, at the end
   rt::RealtimeGrant grant;
   int cpu_dma_latency_us = -1;      // the PM QoS request in force (-1: none)

@@ -30,6 +30,7 @@ TEST(RigConfig, ShippedFileLoads) {
   EXPECT_FALSE(r.can_fd);
   EXPECT_EQ(r.can_base_id, 0x120);
   EXPECT_EQ(r.command_apply, "arrival");
+  EXPECT_EQ(r.dds_priority, 0);
 }
 
 struct BadRig {
@@ -80,6 +81,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRig{"base_wide", "can_base_id: 0x120", "can_base_id: 0x800", "fc_link.can_base_id"},
                       BadRig{"fd", "can_fd: false", "can_fd: no", "fc_link.can_fd"},
                       BadRig{"apply", "command_apply: arrival", "command_apply: late", "loop.command_apply"},
+                      BadRig{"dds_priority", "dds_priority: 0", "dds_priority: 100", "loop.dds_priority"},
                       BadRig{"name_slash", "name: loopback", "name: lab/rig1", "name"},
                       BadRig{"name_space", "name: loopback", "name: \"rig 1\"", "name"}),
     [](const ::testing::TestParamInfo<BadRig>& p) { return std::string(p.param.name); });

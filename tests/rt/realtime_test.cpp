@@ -76,6 +76,50 @@ TEST(Realtime, RootGetsFifoAtThePriorityOnTheCpu) {
   EXPECT_EQ(o.policy_after_return, SCHED_OTHER);
 }
 
+// ScopedFifo: inside the scope the thread is SCHED_FIFO and the threads it
+// makes inherit it (how Fast DDS's threads get a priority); on leaving it
+// is back to its policy; priority 0 leaves everything alone.
+TEST(Realtime, ScopedFifoIsInheritedByThreadsMadeInsideAndUndoneAfter) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root for SCHED_FIFO (euid " << geteuid() << ")";
+  struct Seen {
+    int inside = -1, inside_priority = -1, child = -1, child_priority = -1, after = -1, child_after = -1;
+    bool granted = false, untouched_granted = true;
+    int untouched = -1;
+  } seen;
+  auto policy_of_self = [](int* priority) {
+    int policy = -1;
+    sched_param p{};
+    pthread_getschedparam(pthread_self(), &policy, &p);
+    if (priority) *priority = p.sched_priority;
+    return policy;
+  };
+  std::thread t([&] {
+    {
+      const ScopedFifo f(65);
+      seen.granted = f.granted();
+      seen.inside = policy_of_self(&seen.inside_priority);
+      std::thread child([&] { seen.child = policy_of_self(&seen.child_priority); });
+      child.join();
+    }
+    seen.after = policy_of_self(nullptr);
+    std::thread later([&] { seen.child_after = policy_of_self(nullptr); });
+    later.join();
+    const ScopedFifo none(0);
+    seen.untouched_granted = none.granted();
+    seen.untouched = policy_of_self(nullptr);
+  });
+  t.join();
+  EXPECT_TRUE(seen.granted);
+  EXPECT_EQ(seen.inside, SCHED_FIFO);
+  EXPECT_EQ(seen.inside_priority, 65);
+  EXPECT_EQ(seen.child, SCHED_FIFO) << "a thread made inside the scope did not inherit SCHED_FIFO";
+  EXPECT_EQ(seen.child_priority, 65);
+  EXPECT_EQ(seen.after, SCHED_OTHER);
+  EXPECT_EQ(seen.child_after, SCHED_OTHER);
+  EXPECT_FALSE(seen.untouched_granted);
+  EXPECT_EQ(seen.untouched, SCHED_OTHER);
+}
+
 TEST(Realtime, OutOfRangeRequestsAreClampedOrRefusedAndSaidSo) {
   if (geteuid() != 0) GTEST_SKIP() << "needs root for SCHED_FIFO (euid " << geteuid() << ")";
   RealtimeRequest req;

@@ -88,6 +88,11 @@ RigParams LoadRig(const std::string& path) {
                   r.dds_cpu = v.Integer();
                   v.Require(r.dds_cpu >= -1 && r.dds_cpu < 1024, "must be -1 (not pinned) or a CPU number");
                 }},
+               {"dds_priority",
+                [&](const Value& v) {
+                  r.dds_priority = v.Integer();
+                  v.Require(r.dds_priority >= 0 && r.dds_priority <= 99, "must be 0 (SCHED_OTHER) or 1..99");
+                }},
            });
          }},
         {"fc_link",

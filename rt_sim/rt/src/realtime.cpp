@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -164,6 +165,18 @@ bool ReturnToNormal() {
   sched_param param{};
   param.sched_priority = 0;
   return pthread_setschedparam(pthread_self(), SCHED_OTHER, &param) == 0;
+}
+
+ScopedFifo::ScopedFifo(int priority) {
+  if (priority <= 0) return;
+  if (pthread_getschedparam(pthread_self(), &old_policy_, &old_param_) != 0) return;
+  sched_param p{};
+  p.sched_priority = std::clamp(priority, sched_get_priority_min(SCHED_FIFO), sched_get_priority_max(SCHED_FIFO));
+  granted_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+}
+
+ScopedFifo::~ScopedFifo() {
+  if (granted_) (void)pthread_setschedparam(pthread_self(), old_policy_, &old_param_);
 }
 
 CpuLatencyRequest::CpuLatencyRequest(int max_latency_us) {

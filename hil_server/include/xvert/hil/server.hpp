@@ -74,6 +74,7 @@ struct ServerOptions {
   // its command. No mlockall. Refused (e.g. without CAP_SYS_NICE): they stay
   // SCHED_OTHER, and the report says so.
   int fifo_priority = 0;
+  int dds_priority = 0;   // the DDS threads' SCHED_FIFO priority (0: SCHED_OTHER), rig loop.dds_priority
   bool progress = true;
   // Where the log lines go (bad input, reboots, new runs): written by the
   // log thread, never by the real-time threads. Null: stderr.
@@ -83,6 +84,7 @@ struct ServerOptions {
 struct ServerResult {
   bool ok = false;
   std::string error;
+  bool dds_priority_granted = false;  // the DDS threads run SCHED_FIFO at dds_priority
   LinkCounters link;
   double jitter_ns = 0.0;
   rt::LatencySummary rtt, fc_time, network, dds_hop_out;

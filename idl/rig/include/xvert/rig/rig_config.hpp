@@ -41,6 +41,7 @@ struct RigParams {
   int stale_after_periods = 2;
   std::string failsafe = "hold";
   int dds_cpu = -1;                  // the DDS threads' CPU, -1: not pinned
+  int dds_priority = 0;              // the DDS threads' SCHED_FIFO priority, 0: SCHED_OTHER
   // The FC link of hil_server (drivers/PROTOCOL.md): its transport and
   // where it reaches the flight controller. hil_server's flags override.
   std::string fc_transport = "udp";  // udp | can

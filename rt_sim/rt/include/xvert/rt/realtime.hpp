@@ -16,6 +16,8 @@
 // with modest stacks, or before EnterRealtime.
 #pragma once
 
+#include <sched.h>
+
 #include <cstddef>
 #include <string>
 
@@ -71,5 +73,27 @@ RealtimeGrant EnterRealtime(const RealtimeRequest& request);
 // affinity and the process-wide memory lock alone. Returns false if the
 // kernel refused (it does not, for lowering a thread's own policy).
 bool ReturnToNormal();
+
+// For a scope, the calling thread runs SCHED_FIFO at `priority` (<= 0: left
+// as it is); its policy and priority come back on leaving. The threads it
+// creates meanwhile inherit the policy (pthread_create's default, inherit
+// scheduling), which is how threads made by a library with no say in its
+// threads' scheduling (Fast DDS 2.9's receive, event and data-sharing
+// threads) are given a real-time priority: create its objects inside the
+// scope. granted() is false when the kernel refused (no CAP_SYS_NICE, or an
+// RLIMIT_RTPRIO below the priority): the threads are then as they were.
+class ScopedFifo {
+ public:
+  explicit ScopedFifo(int priority);
+  ~ScopedFifo();
+  ScopedFifo(const ScopedFifo&) = delete;
+  ScopedFifo& operator=(const ScopedFifo&) = delete;
+  bool granted() const { return granted_; }
+
+ private:
+  bool granted_ = false;
+  int old_policy_ = SCHED_OTHER;
+  sched_param old_param_{};
+};
 
 }  // namespace xvert::rt
