@@ -18,20 +18,8 @@ set -uo pipefail
 BUILD=$1
 SRC=$2
 HERE="$SRC/tests/interop/mcap"
-for b in controllers/xvert_fc_emulator hil_server/xvert_hil_server rt_sim/xvert_rt_sim hil_server/xvert_foxglove_bridge; do
-  [ -x "$BUILD/$b" ] || { echo "SKIP: $BUILD/$b is not built"; exit 77; }
-done
-# Node, npm and the packages (node_deps.sh); NODE_DIR is where they are.
-source "$HERE/node_deps.sh" check_bridge.mjs
-
-OUT=$(mktemp -d)
-PIDS=()
-cleanup() {
-  for p in "${PIDS[@]}"; do kill -INT "$p" 2>/dev/null; done
-  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
-  if [ "${XVERT_KEEP_OUT:-0}" = 1 ]; then echo "outputs kept in $OUT"; else rm -rf "$OUT"; fi
-}
-trap cleanup EXIT  # XVERT_KEEP_OUT=1 keeps the outputs (their folder is printed)
+# Skips unless built; Node and its packages; OUT, PIDS and their cleanup.
+source "$HERE/rig_common.sh" check_bridge.mjs controllers/xvert_fc_emulator hil_server/xvert_hil_server rt_sim/xvert_rt_sim hil_server/xvert_foxglove_bridge
 fail=0
 PART="it_bridge_$$_$RANDOM"
 BASE=$((44100 + 4 * ($$ % 250)))
