@@ -501,10 +501,26 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   bool touched = false;
   bool metrics_gap = false;
 
+  // The threads that hand samples between the loop and DDS (publisher,
+  // subscriber, responder) run where and as Fast DDS's own do: pinned to the
+  // DDS CPU, SCHED_FIFO at loop.dds_priority when it is set, so that a frame
+  // goes out and a command comes in on time on a busy machine.
+  auto enter_dds_thread = [&o] {
+    if (o.dds_priority <= 0) {
+      rt::PinCurrentThread(o.publisher_cpu);
+      return;
+    }
+    rt::RealtimeRequest req;
+    req.priority = o.dds_priority;
+    req.cpu = o.publisher_cpu;
+    req.lock_memory = false;
+    req.prefault_stack_bytes = 64 * 1024;
+    (void)rt::EnterRealtime(req);
+  };
   // Publisher: everything the loop hands over goes out, in order, until the
   // loop has finished and its queues are empty.
   std::thread publisher([&] {
-    rt::PinCurrentThread(o.publisher_cpu);
+    enter_dds_thread();
     auto& signal = loop->publish_signal();
     std::uint32_t seen = signal.load(std::memory_order_acquire);
     FramePod f;
@@ -602,7 +618,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
 
   // Subscriber: commands into the loop's queue.
   std::thread subscriber([&] {
-    rt::PinCurrentThread(o.publisher_cpu);
+    enter_dds_thread();
     msg::ActuatorCommand c;
     dds::SampleMeta meta;
     CommandWriterGate gate(*participant, o.responder, kPinnedServerSilentPeriods * loop->period_ns());
@@ -625,7 +641,7 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   std::thread responder;
   if (o.responder) {
     responder = std::thread([&] {
-      rt::PinCurrentThread(o.publisher_cpu);
+      enter_dds_thread();
       msg::SensorFrame f;
       msg::ActuatorCommand c;
       bool first = true;
