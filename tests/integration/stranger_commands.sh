@@ -89,6 +89,11 @@ grep 'commands refused' "$OUT/attacked/rt_sim.txt"
 [ $((received - refused)) -eq "$rows" ] || fail "received $received - refused $refused != the server's $rows answers"
 [ "$refused" -gt 0 ] && [ "$refused" -le "$total" ] || fail "refused $refused of the strangers' $total"
 cmp -s "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" ||
-  { diff "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" | head -4; fail "the strangers changed the flight"; }
+  { first=$(cmp "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" | sed -n 's/.* line \([0-9]*\)$/\1/p')
+    echo "first difference at line $first of truth.csv (header, then one row per step):"
+    echo "  alone:    $(sed -n "${first}p" "$OUT/alone/truth.csv" | cut -c1-200)"
+    echo "  attacked: $(sed -n "${first}p" "$OUT/attacked/truth.csv" | cut -c1-200)"
+    grep -E 'writer|lockstep|refused' "$OUT/attacked/rt_sim.txt" | head -5
+    fail "the strangers changed the flight"; }
 grep -qi nan "$OUT/attacked/truth.csv" && fail "NaN in the ground truth"
 echo "PASS: $rows steps bit-identical with and without the strangers; $refused of their $total commands refused"
