@@ -12,13 +12,28 @@ std::vector<double> MedFilt1(const std::vector<double>& x, int n) {
   // MATLAB: odd n -> x(k-(n-1)/2 : k+(n-1)/2); even n -> x(k-n/2 : k+n/2-1).
   const long before = n % 2 == 1 ? (n - 1) / 2 : n / 2;
   std::vector<double> y(x.size());
+  if (len == 0) return y;
+  auto at = [&](long i) { return (i >= 0 && i < len) ? x[static_cast<size_t>(i)] : 0.0; };
+  // The window kept sorted as it slides: one value leaves, one enters
+  // (a shift of at most n), instead of sorting n values at every sample.
+  // The median taken is the same value a full sort gives.
   std::vector<double> w(static_cast<size_t>(n));
-  for (long k = 0; k < len; ++k) {
-    for (long j = 0; j < n; ++j) {
-      const long i = k - before + j;
-      w[static_cast<size_t>(j)] = (i >= 0 && i < len) ? x[static_cast<size_t>(i)] : 0.0;
-    }
+  auto rebuild = [&](long k) {
+    for (long j = 0; j < n; ++j) w[static_cast<size_t>(j)] = at(k - before + j);
     std::sort(w.begin(), w.end());
+  };
+  rebuild(0);
+  for (long k = 0; k < len; ++k) {
+    if (k > 0) {
+      const double out = at(k - 1 - before), in = at(k - before + n - 1);
+      auto it = std::lower_bound(w.begin(), w.end(), out);
+      if (it == w.end() || !(*it == out)) {
+        rebuild(k);  // not found (NaN in the window): sort it afresh
+      } else {
+        w.erase(it);
+        w.insert(std::upper_bound(w.begin(), w.end(), in), in);
+      }
+    }
     y[static_cast<size_t>(k)] =
         n % 2 == 1 ? w[static_cast<size_t>(n / 2)] : 0.5 * (w[static_cast<size_t>(n / 2 - 1)] + w[static_cast<size_t>(n / 2)]);
   }

@@ -64,20 +64,49 @@ struct Coeffs {
   double cl, cd, cm;
 };
 
-// (A1)-(A3) from sin/cos alpha. Identities used: sin((alpha - pi)/2)^2 =
-// (1 + cos alpha)/2; sin(a + b) = sin a cos b + cos a sin b.
-Coeffs CurvesOf(double sa, double ca, const DeltaTerms& d) {
+// The factors of (A1)-(A3) that depend on the angle of attack alone: one
+// flow's are shared by every zone and side that sees it (the zone-3 and both
+// zone-2 curves see the free stream; both zone-1 curves one slipstream when
+// the two induced velocities are equal). Each is the expression CurvesOf
+// evaluated before, term for term, so the coefficients are the same to the
+// last bit.
+struct AlphaTerms {
+  double sa = 0.0, ca = 1.0;
+  double cl_alpha = 0.0;   // 0.7 (sin 2a + 1.5 sin 2a / (1 + 100 sin^4 a))
+  double cl_delta = 0.0;   // -0.2 |sin a| + 0.2 cos^2 a, times dn
+  double cm_alpha = 0.0;   // sin a / (1 + 100 h^2)
+  double cm_den = 1.0;     // 1 + 400 h^3
+};
+
+// Identities used: sin((alpha - pi)/2)^2 = (1 + cos alpha)/2;
+// sin(a + b) = sin a cos b + cos a sin b.
+AlphaTerms AlphaTermsOf(double sa, double ca) {
+  AlphaTerms a;
+  a.sa = sa;
+  a.ca = ca;
   const double s2a = 2.0 * sa * ca;
   const double sa4 = sa * sa * sa * sa;
-  const double cl = 0.7 * (s2a + 1.5 * s2a / (1.0 + 100.0 * sa4)) + (-0.2 * std::fabs(sa) + 0.2 * ca * ca) * d.dn;
+  a.cl_alpha = 0.7 * (s2a + 1.5 * s2a / (1.0 + 100.0 * sa4));
+  a.cl_delta = -0.2 * std::fabs(sa) + 0.2 * ca * ca;
+  const double h = 0.5 * (1.0 + ca);  // sin^2((alpha - pi)/2)
+  a.cm_alpha = sa / (1.0 + 100.0 * h * h);
+  a.cm_den = 1.0 + 400.0 * h * h * h;
+  return a;
+}
+
+// (A1)-(A3) from the angle terms and one deflection's.
+Coeffs CurvesOf(const AlphaTerms& a, const DeltaTerms& d) {
+  const double sa = a.sa, ca = a.ca;
+  const double cl = a.cl_alpha + a.cl_delta * d.dn;
   const double s_af = sa * d.cf + ca * d.sf;
   const double cd = 0.1 + 1.1 * s_af * s_af;
-  const double h = 0.5 * (1.0 + ca);  // sin^2((alpha - pi)/2)
   const double s_a02 = sa * d.c02 + ca * d.s02;
   const double s_a08 = sa * d.c08 + ca * d.s08;
-  const double cm = -0.35 * s_a02 - 0.5 * (sa / (1.0 + 100.0 * h * h) + d.dn * (-0.1 * s_a08) / (1.0 + 400.0 * h * h * h));
+  const double cm = -0.35 * s_a02 - 0.5 * (a.cm_alpha + d.dn * (-0.1 * s_a08) / a.cm_den);
   return {cl, cd, cm};
 }
+
+Coeffs CurvesOf(double sa, double ca, const DeltaTerms& d) { return CurvesOf(AlphaTermsOf(sa, ca), d); }
 
 }  // namespace
 
@@ -105,6 +134,7 @@ VehicleModel::VehicleModel(const VehicleParams& p) : p_(p) {
   cos_incidence_ = std::cos(p_.wing_incidence_rad);
   contact_reach_m_ = 0.0;
   for (const auto& rc : p_.contact_points_m) contact_reach_m_ = std::max(contact_reach_m_, rc.norm());
+  none_ = TermsOf(0.0, p_);
 }
 
 double VehicleModel::CL(double alpha_rad, double delta_rad) const {
@@ -182,7 +212,8 @@ void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vec
   const FlowAngles free_wing = incidence(free);
   const double qbar = 0.5 * rho * free.speed * free.speed;
   const Eigen::Vector3d xw = WindX(free), zw = WindZ(free);
-  const Coeffs z3 = CurvesOf(free_wing.sa, free_wing.ca, u.none);
+  const AlphaTerms free_terms = AlphaTermsOf(free_wing.sa, free_wing.ca);
+  const Coeffs z3 = CurvesOf(free_terms, u.none);
   // Zone 3 span: the printed b_w/3 - b_e is negative for Table A1; the
   // remainder of a half wing is b_w/2 - b_e (rt_sim/README.md,
   // "Interpretations and mappings").
@@ -192,21 +223,28 @@ void VehicleModel::Aerodynamics(const Eigen::Vector3d& v_air_b, const Eigen::Vec
   m->setZero();
   const ElevonTerms* terms[2] = {&u.right, &u.left};
   const Eigen::Vector3d* ac[2] = {&p_.ac_right_m, &p_.ac_left_m};
+  // The slipstream's flow, recomputed only when the sides' induced
+  // velocities differ (with the total thrust in (14) they never do).
+  FlowAngles sl;
+  AlphaTerms sl_terms;
   for (int s = 0; s < 2; ++s) {
     const ElevonTerms& dt = *terms[s];
     // Zone 1: elevon in the slipstream (21)-(23). (15) is printed as
     // v_a + [-2 V_ind, 0, 0]; with v_a the vehicle's velocity relative to the
     // air, the slipstream adds +2 V_ind along body x, which is what gives the
     // paper's alpha_slip = 0 at hover (3.2).
-    const Eigen::Vector3d v_slip = v_air_b + Eigen::Vector3d(2.0 * v_ind[s], 0.0, 0.0);
-    const FlowAngles sl = AnglesOf(v_slip);
+    if (s == 0 || v_ind[1] != v_ind[0]) {
+      const Eigen::Vector3d v_slip = v_air_b + Eigen::Vector3d(2.0 * v_ind[s], 0.0, 0.0);
+      sl = AnglesOf(v_slip);
+      const FlowAngles sl_wing = incidence(sl);
+      sl_terms = AlphaTermsOf(sl_wing.sa, sl_wing.ca);
+    }
     const double b1 = 2.0 * r_slip[s];
     const double q1 = 0.5 * rho * sl.speed * sl.speed;
-    const FlowAngles sl_wing = incidence(sl);
-    const Coeffs z1 = CurvesOf(sl_wing.sa, sl_wing.ca, dt);
+    const Coeffs z1 = CurvesOf(sl_terms, dt);
     // Zone 2: elevon outside the slipstream, free stream.
     const double b2 = std::max(0.0, p_.elevon_span_m - b1);
-    const Coeffs z2 = CurvesOf(free_wing.sa, free_wing.ca, dt);
+    const Coeffs z2 = CurvesOf(free_terms, dt);
 
     const double d1 = q1 * c * b1 * z1.cd, l1 = q1 * c * b1 * z1.cl;
     const double d23 = qbar * c * (b2 * z2.cd + b3 * z3.cd);
@@ -276,7 +314,7 @@ PreparedInput VehicleModel::Prepare(const PlantInput& in) const {
   pi.u.delta_left_rad = std::clamp(in.delta_left_rad, -p_.elevon_max_rad, p_.elevon_max_rad);
   pi.right = TermsOf(pi.u.delta_right_rad, p_);
   pi.left = TermsOf(pi.u.delta_left_rad, p_);
-  pi.none = TermsOf(0.0, p_);
+  pi.none = none_;
   return pi;
 }
 
@@ -308,8 +346,16 @@ StateVector VehicleModel::Derivative(const StateVector& x, const PreparedInput& 
   // Induced velocity (14) and slipstream radius (16).
   double v_ind[2], r_slip[2];
   const double total = thrust[0] + thrust[1];
+  // With the total thrust in (14) both sides solve the same quartic: solved
+  // once (InducedVelocity is deterministic, so the copy is the same value).
+  const bool shared = p_.induced_velocity_thrust == InducedVelocityThrust::kTotal;
   for (int i = 0; i < 2; ++i) {
-    const double t_ind = p_.induced_velocity_thrust == InducedVelocityThrust::kTotal ? total : thrust[i];
+    if (i == 1 && shared) {
+      v_ind[1] = v_ind[0];
+      r_slip[1] = r_slip[0];
+      break;
+    }
+    const double t_ind = shared ? total : thrust[i];
     v_ind[i] = InducedVelocity(t_ind, vt, cos_phi);
     const double den = vt + 2.0 * v_ind[i];
     r_slip[i] = den > 0.0 ? p_.prop_radius_m * std::sqrt((vt + v_ind[i]) / den) : p_.prop_radius_m;

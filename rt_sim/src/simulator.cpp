@@ -28,17 +28,19 @@ Simulator::Simulator(const SimulatorSetup& s)
       n_(static_cast<std::int64_t>(std::floor(s.maneuver.end_time_s / s.dt_s + 1e-9)) + 1),
       rep_n_(std::max<std::int64_t>(1, std::llround(s.maneuver.end_time_s / s.dt_s))),
       repeat_(s.repeat_maneuver),
-      x_(initial_) {}
+      x_(initial_),
+      prepared_(model_.Prepare(applied_)) {}
 
 const SensedStep& Simulator::Sense() {
   if (repeat_ && k_ > 0 && k_ % rep_n_ == 0) {
     // A new flight: back on the pad (simulator.hpp, repeat_maneuver).
     x_ = initial_;
     applied_ = PlantInput{};
+    prepared_ = model_.Prepare(applied_);
   }
   sensed_.k = k_;
   sensed_.t_s = time_s();
-  model_.Derivative(x_, applied_, &sensed_.forces);
+  model_.Derivative(x_, prepared_, &sensed_.forces);
   sensed_.z = sensors_.Sample(x_, sensed_.forces.specific_force_b);
   // A repetition is rep_n_ steps; its reference time is counted in steps so
   // that every repetition sees the same samples as the first.
@@ -48,7 +50,8 @@ const SensedStep& Simulator::Sense() {
 
 void Simulator::Apply(const PlantInput& u) {
   applied_ = u;
-  x_ = Rk4Step(model_, x_, u, dt_s_, substeps_);
+  prepared_ = model_.Prepare(u);
+  x_ = Rk4Step(model_, x_, prepared_, dt_s_, substeps_);
   ++k_;
 }
 
@@ -60,7 +63,8 @@ void Simulator::ApplyPieces(const InputPiece* pieces, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const double len = (i + 1 < n ? pieces[i + 1].begin_s : dt_s_) - pieces[i].begin_s;
     const int sub = std::max(1, static_cast<int>(std::ceil(len / max_substep_s_ - 1e-9)));
-    x_ = Rk4Step(model_, x_, pieces[i].u, len, sub);
+    prepared_ = model_.Prepare(pieces[i].u);
+    x_ = Rk4Step(model_, x_, prepared_, len, sub);
   }
   applied_ = pieces[n - 1].u;
   ++k_;

@@ -13,9 +13,8 @@ inline void NormaliseQuaternion(StateVector& x) {
   if (n > 0.0) q /= n;
 }
 
-inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PlantInput& input, double dt_s,
+inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PreparedInput& u, double dt_s,
                            int substeps) {
-  const PreparedInput u = model.Prepare(input);
   StateVector x = x0;
   const double h = dt_s / substeps;
   for (int i = 0; i < substeps; ++i) {
@@ -27,6 +26,11 @@ inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, con
     NormaliseQuaternion(x);
   }
   return x;
+}
+
+inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PlantInput& input, double dt_s,
+                           int substeps) {
+  return Rk4Step(model, x0, model.Prepare(input), dt_s, substeps);
 }
 
 }  // namespace xvert::sim

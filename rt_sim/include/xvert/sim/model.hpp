@@ -110,6 +110,7 @@ class VehicleModel {
   double k_torque_;
   double contact_reach_m_;  // largest distance of a contact point from the CG
   double sin_incidence_, cos_incidence_;  // of the wing incidence i_w
+  ElevonTerms none_;  // the terms of a centred elevon (zone 3), once
 };
 
 // Wind-to-body rotation R_W^B for angle of attack alpha and sideslip beta.

@@ -106,6 +106,7 @@ class Simulator {
   std::int64_t k_ = 0;
   StateVector x_;
   PlantInput applied_{};
+  PreparedInput prepared_;  // applied_ clamped, with its elevon terms (Sense's input)
   SensedStep sensed_;
 };
 
