@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "xvert/sim/integrator.hpp"
 #include "xvert/sim/trim.hpp"
@@ -40,7 +41,8 @@ const SensedStep& Simulator::Sense() {
   }
   sensed_.k = k_;
   sensed_.t_s = time_s();
-  model_.Derivative(x_, prepared_, &sensed_.forces);
+  sensed_dx_ = model_.Derivative(x_, prepared_, &sensed_.forces);
+  sensed_dx_valid_ = true;
   sensed_.z = sensors_.Sample(x_, sensed_.forces.specific_force_b);
   // A repetition is rep_n_ steps; its reference time is counted in steps so
   // that every repetition sees the same samples as the first.
@@ -48,10 +50,18 @@ const SensedStep& Simulator::Sense() {
   return sensed_;
 }
 
+const StateVector* Simulator::SensedDerivativeFor(const PlantInput& u) const {
+  // Bit for bit the same input (a -0 is not a 0 here) at the same state:
+  // Sense()'s derivative is the first RK4 stage's.
+  return sensed_dx_valid_ && std::memcmp(&u, &applied_, sizeof(PlantInput)) == 0 ? &sensed_dx_ : nullptr;
+}
+
 void Simulator::Apply(const PlantInput& u) {
+  const StateVector* k1 = SensedDerivativeFor(u);
+  if (!k1) prepared_ = model_.Prepare(u);
   applied_ = u;
-  prepared_ = model_.Prepare(u);
-  x_ = Rk4Step(model_, x_, prepared_, dt_s_, substeps_);
+  x_ = Rk4Step(model_, x_, prepared_, dt_s_, substeps_, k1);
+  sensed_dx_valid_ = false;
   ++k_;
 }
 
@@ -63,9 +73,11 @@ void Simulator::ApplyPieces(const InputPiece* pieces, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const double len = (i + 1 < n ? pieces[i + 1].begin_s : dt_s_) - pieces[i].begin_s;
     const int sub = std::max(1, static_cast<int>(std::ceil(len / max_substep_s_ - 1e-9)));
-    prepared_ = model_.Prepare(pieces[i].u);
-    x_ = Rk4Step(model_, x_, prepared_, len, sub);
+    const StateVector* k1 = i == 0 ? SensedDerivativeFor(pieces[0].u) : nullptr;
+    if (!k1) prepared_ = model_.Prepare(pieces[i].u);
+    x_ = Rk4Step(model_, x_, prepared_, len, sub, k1);
   }
+  sensed_dx_valid_ = false;
   applied_ = pieces[n - 1].u;
   ++k_;
 }

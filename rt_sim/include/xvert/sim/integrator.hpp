@@ -13,12 +13,14 @@ inline void NormaliseQuaternion(StateVector& x) {
   if (n > 0.0) q /= n;
 }
 
+// k1_first: the derivative at x0 with u, when the caller has it already
+// (Simulator: the one Sense() evaluated); the same value Derivative gives.
 inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PreparedInput& u, double dt_s,
-                           int substeps) {
+                           int substeps, const StateVector* k1_first = nullptr) {
   StateVector x = x0;
   const double h = dt_s / substeps;
   for (int i = 0; i < substeps; ++i) {
-    const StateVector k1 = model.Derivative(x, u);
+    const StateVector k1 = (i == 0 && k1_first) ? *k1_first : model.Derivative(x, u);
     const StateVector k2 = model.Derivative(x + 0.5 * h * k1, u);
     const StateVector k3 = model.Derivative(x + 0.5 * h * k2, u);
     const StateVector k4 = model.Derivative(x + h * k3, u);

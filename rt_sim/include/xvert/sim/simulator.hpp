@@ -103,10 +103,17 @@ class Simulator {
   std::int64_t n_;
   std::int64_t rep_n_;
   bool repeat_;
+  const StateVector* SensedDerivativeFor(const PlantInput& u) const;
+
   std::int64_t k_ = 0;
   StateVector x_;
   PlantInput applied_{};
   PreparedInput prepared_;  // applied_ clamped, with its elevon terms (Sense's input)
+  // The derivative Sense() evaluated at x_ with prepared_, while x_ has not
+  // moved since: the first RK4 stage of a period that begins with the same
+  // input (under arrival, every period whose command arrives inside it).
+  StateVector sensed_dx_ = StateVector::Zero();
+  bool sensed_dx_valid_ = false;
   SensedStep sensed_;
 };
 
