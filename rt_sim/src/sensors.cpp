@@ -10,7 +10,7 @@ double SensorModel::TrueRange(const StateVector& x, bool* echo) const {
   const double cos_incidence = -r(2, 0);  // u_son . e_z, u_son = R (-e_x)
   const double height = -x[StateIndex::kP + 2];
   constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  bool ok = cos_incidence > std::cos(p_.sonar_max_incidence_deg * kDegToRad) && height > 0.0;
+  bool ok = cos_incidence > cos_max_incidence_ && height > 0.0;
   const double range = ok ? height / cos_incidence : p_.sonar_timeout_value_m;
   if (ok && range > p_.sonar_max_range_m) ok = false;
   if (ok && p_.sonar_obstruction_enabled && NosePitchRad(q) > p_.sonar_obstruction_pitch_deg * kDegToRad) ok = false;

@@ -192,6 +192,38 @@ TEST(ApplyPieces, ACommandMidStepIsTheTwoPiecesIntegratedSeparately) {
   EXPECT_NE(sim.state(), held1.state());
 }
 
+// Sense() evaluates the derivative at x_k with the held input; a period that
+// begins with that input (the held piece before a command's arrival) takes it
+// as its first RK4 stage. The result is the integration from scratch, bit for
+// bit, whether or not the first piece's input is the held one.
+TEST(ApplyPieces, TheSensedDerivativeAsFirstStageChangesNoBit) {
+  const SimulatorSetup s = PlantSetup();
+  Simulator sim(s);
+  VehicleModel model(s.vehicle);
+  const PlantInput u[3] = {{0.0, 0.0, 0.42, 0.42}, {0.2, -0.2, 0.5, 0.4}, {-0.1, 0.15, 0.45, 0.47}};
+  for (int k = 0; k < 60; ++k) {
+    (void)sim.Sense();
+    const StateVector x0 = sim.state();
+    const PlantInput held = sim.applied();
+    const PlantInput next = u[k % 3];
+    StateVector x;
+    if (k % 4 == 3) {  // a whole period with a new input: nothing to reuse
+      sim.Apply(next);
+      x = Rk4Step(model, x0, next, 0.005, 2);
+    } else if (k % 4 == 2) {  // a whole period with the held input: reused
+      sim.Apply(held);
+      x = Rk4Step(model, x0, held, 0.005, 2);
+    } else {  // held until an arrival inside the period, then the new one
+      const double at = k % 4 == 0 ? 0.0013 : 0.0031;
+      const InputPiece p[2] = {{0.0, held}, {at, next}};
+      sim.ApplyPieces(p, 2);
+      x = Rk4Step(model, x0, held, at, at < 0.0025 ? 1 : 2);   // sub-steps of at most 2.5 ms
+      x = Rk4Step(model, x, next, 0.005 - at, at < 0.0025 ? 2 : 1);
+    }
+    ASSERT_EQ(sim.state(), x) << "period " << k;
+  }
+}
+
 // --- The batch replay -------------------------------------------------------
 
 double MeanRmsQ(ctrl::ControllerKind k, double delay_ms, ApplyMode mode) {

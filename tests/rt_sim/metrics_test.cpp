@@ -10,6 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -64,6 +67,34 @@ INSTANTIATE_TEST_SUITE_P(
         MedCase{"ShortEven10", {3, -1, 2}, 10, {0, 0, 0}},
         MedCase{"Identity1", {3, -1, 2}, 1, {3, -1, 2}}),
     [](const auto& tp) { return std::string(tp.param.name); });
+
+// The sliding sorted window gives, sample for sample, the median of the
+// window sorted afresh (MATLAB's definition, zero-padded), with ties, zeros
+// and windows longer than the signal.
+TEST(MedFilt1, SlidingWindowIsTheFullSortAtEverySample) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> small(-3, 3);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int n : {1, 2, 3, 4, 9, 10, 11, 25}) {
+    for (int len : {1, 5, 10, 17, 300}) {
+      std::vector<double> x(static_cast<size_t>(len));
+      for (size_t i = 0; i < x.size(); ++i) x[i] = (i % 3 == 0) ? small(rng) : gauss(rng);
+      const std::vector<double> y = MedFilt1(x, n);
+      const long before = n % 2 == 1 ? (n - 1) / 2 : n / 2;
+      for (long k = 0; k < len; ++k) {
+        std::vector<double> w;
+        for (long j = 0; j < n; ++j) {
+          const long i = k - before + j;
+          w.push_back(i >= 0 && i < len ? x[static_cast<size_t>(i)] : 0.0);
+        }
+        std::sort(w.begin(), w.end());
+        const size_t h = static_cast<size_t>(n / 2);
+        const double want = n % 2 == 1 ? w[h] : 0.5 * (w[h - 1] + w[h]);
+        ASSERT_EQ(y[static_cast<size_t>(k)], want) << "n " << n << " len " << len << " k " << k;
+      }
+    }
+  }
+}
 
 TEST(MedFilt1, RejectsAWindowBelowOne) {
   EXPECT_THROW(MedFilt1({1, 2, 3}, 0), std::invalid_argument);

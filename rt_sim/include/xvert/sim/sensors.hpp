@@ -14,6 +14,7 @@
 //   obstruction angle, where the tail hides the ground.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -38,7 +39,10 @@ struct SensorReading {
 class SensorModel {
  public:
   SensorModel(const SensorParams& p, std::uint64_t seed, bool noise_enabled = true)
-      : p_(p), rng_(seed), noise_(noise_enabled) {}
+      : p_(p),
+        cos_max_incidence_(std::cos(p.sonar_max_incidence_deg * (3.14159265358979323846 / 180.0))),
+        rng_(seed),
+        noise_(noise_enabled) {}
 
   // specific_force_b: from ForceBreakdown at the sampled state.
   SensorReading Sample(const StateVector& x, const Eigen::Vector3d& specific_force_b);
@@ -52,6 +56,7 @@ class SensorModel {
   double Gauss(double sigma) { return noise_ && sigma > 0.0 ? sigma * normal_(rng_) : 0.0; }
 
   SensorParams p_;
+  double cos_max_incidence_;  // of sonar_max_incidence_deg, once
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   bool noise_;
