@@ -63,7 +63,9 @@ for ((r = 1; r <= ROUNDS; ++r)); do
   done
 done
 
-/usr/bin/python3 - "$OUT" "$base_rev" "$(git -C "$ROOT" rev-parse --short HEAD)" "$ROUNDS" "$REPS" <<'EOF'
+head="$(git -C "$ROOT" rev-parse --short HEAD)"
+[[ -n "$(git -C "$ROOT" status --porcelain --untracked-files=no)" ]] && head="$head + uncommitted changes"
+/usr/bin/python3 - "$OUT" "$base_rev" "$head" "$ROUNDS" "$REPS" <<'EOF'
 import glob, json, statistics, sys
 out, base_rev, head, rounds, reps = sys.argv[1:]
 runs = {"base": {}, "current": {}}
@@ -75,7 +77,7 @@ for side in runs:
             name = b.get("run_name", b["name"])
             v = b["x_real_time"] if "x_real_time" in b else 1e9 / b["cpu_time"] if b["time_unit"] == "ns" else None
             runs[side].setdefault(name, []).append((v, b.get("label", "")))
-print(f"baseline {base_rev[:7]} vs current {head} (uncommitted changes included), {rounds} rounds x {reps} "
+print(f"baseline {base_rev[:7]} vs current {head}, {rounds} rounds x {reps} "
       f"repetitions each, interleaved; median over the {int(rounds) * int(reps)} runs")
 print(f"  {'benchmark':<26} {'label':<27} {'before':>10} {'after':>10} {'ratio':>7}")
 for name in runs["base"]:
