@@ -20,13 +20,14 @@ add_library(xvert_sim STATIC
   src/delay_model.cpp
   src/dispersion.cpp
   src/statistics.cpp
+  src/wind.cpp
 )
 target_include_directories(xvert_sim PUBLIC include)
 target_link_libraries(xvert_sim PUBLIC xvert_ctrl Eigen3::Eigen)
 target_compile_options(xvert_sim PRIVATE ${XVERT_WARNINGS})
 
 add_library(xvert_sim_config STATIC config/src/config_io.cpp config/src/experiment.cpp config/src/dispersion_io.cpp
-  config/src/campaign.cpp)
+  config/src/campaign.cpp config/src/wind_io.cpp)
 target_include_directories(xvert_sim_config PUBLIC config/include)
 target_link_libraries(xvert_sim_config PUBLIC xvert_sim xvert_ctrl_config xvert_yaml)
 target_compile_options(xvert_sim_config PRIVATE ${XVERT_WARNINGS})

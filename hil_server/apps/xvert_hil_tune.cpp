@@ -269,6 +269,8 @@ struct Common {
                     "the vehicle as the flight controller knows it: its model in the tuned flights and the header "
                     "(default: --vehicle)");
     app->add_option("--maneuver", cfg.maneuver_path, "the maneuver flown (default: the benchmark)");
+    app->add_option("--wind", cfg.wind_path,
+                    "the air the tuned flights fly in (config/wind/*.yaml; default: still air)");
     app->add_option("--seeds", seeds, "noise seeds per evaluation")->check(CLI::Range(1, 64));
     app->add_option("--seed", seed, "first noise seed");
     app->add_option("--delay-seed", delay_seed, "seed of the delay draws");

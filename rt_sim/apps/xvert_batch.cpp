@@ -104,6 +104,9 @@ int main(int argc, char** argv) {
                  "the vehicle as the flight controller knows it: its model (default: --vehicle, the plant)");
   app.add_option("--gains", cfg.gains_path, "gain preset (config/gains/*.yaml)");
   app.add_option("--maneuver", cfg.maneuver_path, "maneuver timing (config/maneuver_*.yaml)");
+  app.add_option("--wind", cfg.wind_path,
+                 "the air the plant flies in: steady wind, Dryden turbulence, gusts (config/wind/*.yaml; default: "
+                 "still air, the paper's assumption)");
   app.add_option("--controllers", controllers, "controllers to fly")->delimiter(',');
   app.add_option("--seed", seed, "first noise seed");
   app.add_option("--seeds", seeds, "number of seeds to average (seed, seed+1, ...)")->check(CLI::Range(1, 1000));
@@ -213,6 +216,20 @@ int main(int argc, char** argv) {
   if (delay.enabled() || path.fc_compute.enabled())
     std::printf("command path: link %s, FC compute %s, commands take effect: %s (replayed in the closed loop)\n",
                 delay.Describe().c_str(), path.fc_compute.Describe().c_str(), sim::ToString(path.apply));
+  if (e.wind.enabled()) {
+    const sim::WindParams& w = e.wind;
+    std::printf("wind (%s): steady NED [%.2f, %.2f, %.2f] m/s", cfg.wind_path.c_str(), w.steady_ned_mps.x(),
+                w.steady_ned_mps.y(), w.steady_ned_mps.z());
+    if (w.turbulence.enabled) {
+      const sim::DrydenScales d = sim::LowAltitudeScales(e.maneuver.hold_altitude_m, w.turbulence.w20_mps);
+      std::printf("; Dryden W20 %.2f m/s (at the hold altitude: sigma_u,v,w %.3f %.3f %.3f m/s, L_u,v,w %.1f %.1f "
+                  "%.1f m), seed %llu",
+                  w.turbulence.w20_mps, d.sigma_u_mps, d.sigma_v_mps, d.sigma_w_mps, d.l_u_m, d.l_v_m, d.l_w_m,
+                  static_cast<unsigned long long>(w.turbulence.seed));
+    }
+    if (w.gust_count > 0) std::printf("; %d 1-cosine gust(s)", w.gust_count);
+    std::printf("\n");
+  }
   std::printf("trim: Omega_0 %.3f rad/s (paper %.3f), tau_t0 %.4f (paper %.3f), Omega_max %.3f rad/s (paper %.3f)\n",
               e.trim.omega0_radps, sim::paper::kOmega0, e.trim.tau_t0, sim::paper::kTauT0, e.trim.omega_max_radps,
               sim::paper::kOmegaMax);

@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
                  "the vehicle as the SIL / responder controller knows it: its model (default: --vehicle)");
   app.add_option("--gains", cfg.gains_path, "gain preset (its dt_s is the loop period)");
   app.add_option("--maneuver", cfg.maneuver_path, "maneuver");
+  app.add_option("--wind", cfg.wind_path,
+                 "the air the plant flies in: steady wind, Dryden turbulence, gusts (config/wind/*.yaml; default: "
+                 "still air)");
   app.add_option("--rig", rig_path, "rig settings (DDS domain, partition, QoS, loop priority, CPUs)");
   app.add_option("--seed", seed, "sensor noise seed");
   app.add_option("--duration", duration_s, "stop after this many simulated seconds (0: the whole maneuver)");
@@ -169,6 +172,7 @@ int main(int argc, char** argv) {
   o.loop.mode = mode_name == "sil" ? node::Mode::kSil : mode_name == "hitl" ? node::Mode::kHitl : node::Mode::kLockstep;
   const sim::SilSetup s = sim::MakeSilSetup(e, kind, seed);
   o.loop.sim = {s.vehicle, s.sensors, s.maneuver, sim::PeriodFromFloat(e.gains.dt_s), seed, !no_noise, s.max_substep_s};
+  o.loop.sim.wind = s.wind;
   o.loop.fc = s.fc;
   o.loop.run_id = std::random_device{}();
   o.loop.lockstep_timeout_ns =

@@ -18,7 +18,9 @@ SilResult RunSil(const SilSetup& s, const char** error) {
     res.finite = false;
     return res;
   }
-  Simulator sim({s.vehicle, s.sensors, s.maneuver, PeriodFromFloat(s.fc.dt_s), s.seed, s.noise, s.max_substep_s});
+  SimulatorSetup plant{s.vehicle, s.sensors, s.maneuver, PeriodFromFloat(s.fc.dt_s), s.seed, s.noise, s.max_substep_s};
+  plant.wind = s.wind;
+  Simulator sim(plant);
 
   const auto n = static_cast<size_t>(sim.total_steps());
   std::vector<double> t_log;

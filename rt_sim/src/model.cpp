@@ -289,8 +289,11 @@ StateVector VehicleModel::Derivative(const StateVector& x, const PreparedInput& 
 
   const double tau[2] = {pu.u.tau_right, pu.u.tau_left};
 
-  // No wind (paper 2.1.1): v_a = v_g, w_a = w_g.
-  const Eigen::Vector3d& v_air = v;
+  // The air-relative velocity, paper 2.1.1: v_a^B = v_g^B - v_w^B, the wind
+  // rotated into body axes; every aerodynamic, propeller, induced-velocity
+  // and slipstream term below sees v_a. In still air exactly v_g. The wind's
+  // angular rates are not modelled: w_a = w_g.
+  const Eigen::Vector3d v_air = pu.wind_ned.isZero(0.0) ? v : Eigen::Vector3d(v - r_bn.transpose() * pu.wind_ned);
   const double vt = v_air.norm();
   const double cos_phi = vt > 0.0 ? v_air.x() / vt : 1.0;
 

@@ -28,7 +28,16 @@ Simulator::Simulator(const SimulatorSetup& s)
       n_(static_cast<std::int64_t>(std::floor(s.maneuver.end_time_s / s.dt_s + 1e-9)) + 1),
       rep_n_(std::max<std::int64_t>(1, std::llround(s.maneuver.end_time_s / s.dt_s))),
       repeat_(s.repeat_maneuver),
-      x_(initial_) {}
+      x_(initial_),
+      wind_(s.wind, s.seed) {}
+
+void Simulator::UpdateWind() {
+  // The wind of the period that starts now, from the state at its start,
+  // held over it (wind.hpp).
+  if (!wind_.enabled()) return;
+  const Eigen::Vector3d v_ned = BodyToNed(x_.segment<4>(StateIndex::kQ)) * x_.segment<3>(StateIndex::kV);
+  wind_ned_ = wind_.Step(time_s(), dt_s_, x_.segment<3>(StateIndex::kP), v_ned).total;
+}
 
 const SensedStep& Simulator::Sense() {
   if (repeat_ && k_ > 0 && k_ % rep_n_ == 0) {
@@ -38,7 +47,9 @@ const SensedStep& Simulator::Sense() {
   }
   sensed_.k = k_;
   sensed_.t_s = time_s();
-  model_.Derivative(x_, applied_, &sensed_.forces);
+  PreparedInput held = model_.Prepare(applied_);
+  held.wind_ned = wind_ned_;  // with the input, the wind of the previous period
+  model_.Derivative(x_, held, &sensed_.forces);
   sensed_.z = sensors_.Sample(x_, sensed_.forces.specific_force_b);
   // A repetition is rep_n_ steps; its reference time is counted in steps so
   // that every repetition sees the same samples as the first.
@@ -48,7 +59,8 @@ const SensedStep& Simulator::Sense() {
 
 void Simulator::Apply(const PlantInput& u) {
   applied_ = u;
-  x_ = Rk4Step(model_, x_, u, dt_s_, substeps_);
+  UpdateWind();
+  x_ = Rk4Step(model_, x_, u, dt_s_, substeps_, wind_ned_);
   ++k_;
 }
 
@@ -57,10 +69,11 @@ void Simulator::ApplyPieces(const InputPiece* pieces, std::size_t n) {
     Apply(pieces[0].u);
     return;
   }
+  UpdateWind();
   for (std::size_t i = 0; i < n; ++i) {
     const double len = (i + 1 < n ? pieces[i + 1].begin_s : dt_s_) - pieces[i].begin_s;
     const int sub = std::max(1, static_cast<int>(std::ceil(len / max_substep_s_ - 1e-9)));
-    x_ = Rk4Step(model_, x_, pieces[i].u, len, sub);
+    x_ = Rk4Step(model_, x_, pieces[i].u, len, sub, wind_ned_);
   }
   applied_ = pieces[n - 1].u;
   ++k_;

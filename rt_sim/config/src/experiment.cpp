@@ -27,6 +27,14 @@ LoadedExperiment LoadExperiment(const ExperimentConfig& c) {
     e.fc_trim = SolveHoverTrim(VehicleModel(e.fc_vehicle));
     e.config_hash = ConfigHash({c.vehicle_path, c.gains_path, c.maneuver_path, c.fc_vehicle_path});
   }
+  if (!c.wind_path.empty()) {
+    e.wind = LoadWind(c.wind_path);
+    // The hash of the same files without wind stays what it was.
+    std::vector<std::string> files{c.vehicle_path, c.gains_path, c.maneuver_path};
+    if (!e.fc_matches_plant) files.push_back(c.fc_vehicle_path);
+    files.push_back(c.wind_path);
+    e.config_hash = ConfigHash(files);
+  }
   return e;
 }
 
@@ -51,6 +59,7 @@ SilSetup MakeSilSetup(const LoadedExperiment& e, ctrl::ControllerKind kind, std:
   s.maneuver = e.maneuver;
   s.fc = MakeFlightControllerParams(e, kind);
   s.seed = seed;
+  s.wind = e.wind;
   return s;
 }
 

@@ -17,6 +17,7 @@
 #include "xvert/sim/metrics.hpp"
 #include "xvert/sim/model.hpp"
 #include "xvert/sim/sensors.hpp"
+#include "xvert/sim/wind.hpp"
 
 namespace xvert::sim {
 
@@ -59,6 +60,8 @@ struct SilSetup {
   // End the run at the first ground contact in flight (tuning: a crashed
   // flight's metrics are not needed, only when it crashed).
   bool stop_on_contact_in_flight = false;
+  // The air's motion (wind.hpp); off: still air, the paper's assumption.
+  WindParams wind{};
 };
 
 struct SilResult {

@@ -13,9 +13,11 @@ inline void NormaliseQuaternion(StateVector& x) {
   if (n > 0.0) q /= n;
 }
 
+// wind_ned: the air's velocity, held over the step like the input (wind.hpp).
 inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PlantInput& input, double dt_s,
-                           int substeps) {
-  const PreparedInput u = model.Prepare(input);
+                           int substeps, const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero()) {
+  PreparedInput u = model.Prepare(input);
+  u.wind_ned = wind_ned;
   StateVector x = x0;
   const double h = dt_s / substeps;
   for (int i = 0; i < substeps; ++i) {

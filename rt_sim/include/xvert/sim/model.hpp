@@ -47,6 +47,9 @@ struct ElevonTerms {
 struct PreparedInput {
   PlantInput u;
   ElevonTerms right, left, none;
+  // The air's velocity, NED [m/s], held with the input (wind.hpp); zero is
+  // still air, the paper's assumption (2.1.1).
+  Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
 };
 
 // Everything Derivative() computes on the way, for sensors, tests and logs.

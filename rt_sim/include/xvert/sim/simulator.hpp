@@ -20,6 +20,7 @@
 #include "xvert/sim/maneuver.hpp"
 #include "xvert/sim/model.hpp"
 #include "xvert/sim/sensors.hpp"
+#include "xvert/sim/wind.hpp"
 
 namespace xvert::sim {
 
@@ -47,6 +48,9 @@ struct SimulatorSetup {
   // so does the tracking. The sensors' noise carries on: every flight has
   // its own.
   bool repeat_maneuver = false;
+  // The air's motion (wind.hpp): off by default, still air as in the paper.
+  // Its turbulence seed is mixed with `seed`. Held over each period.
+  WindParams wind{};
 };
 
 // What one Sense() produced.
@@ -91,6 +95,8 @@ class Simulator {
   const PlantInput& applied() const { return applied_; }
   const Maneuver& maneuver() const { return maneuver_; }
   const VehicleModel& model() const { return model_; }
+  // The wind held over the last period integrated (zero in still air).
+  const WindSample& wind() const { return wind_.last(); }
 
  private:
   VehicleModel model_;
@@ -107,6 +113,9 @@ class Simulator {
   StateVector x_;
   PlantInput applied_{};
   SensedStep sensed_;
+  WindModel wind_;
+  Eigen::Vector3d wind_ned_ = Eigen::Vector3d::Zero();  // held over the current period
+  void UpdateWind();
 };
 
 }  // namespace xvert::sim

@@ -9,6 +9,7 @@
 #include "xvert/sim/closed_loop.hpp"
 #include "xvert/sim/config_io.hpp"
 #include "xvert/sim/trim.hpp"
+#include "xvert/sim/wind_io.hpp"
 
 namespace xvert::sim {
 
@@ -22,6 +23,9 @@ struct ExperimentConfig {
   std::string gains_path;
   std::string maneuver_path;
   std::string fc_vehicle_path{};
+  // The air the plant flies in (config/wind/*.yaml); empty: still air, the
+  // paper's assumption.
+  std::string wind_path{};
 };
 
 // Paths of the shipped configuration under a source tree.
@@ -36,6 +40,7 @@ struct LoadedExperiment {
   VehicleParams fc_vehicle;  // what the FC believes (== vehicle by default)
   HoverTrim fc_trim;         // the trim of fc_vehicle, which the FC's model holds
   bool fc_matches_plant = true;  // fc_vehicle came from the plant's own file
+  WindParams wind;               // still air unless a wind file was given
   std::string config_hash;
 };
 
