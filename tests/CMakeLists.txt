@@ -109,7 +109,7 @@ xvert_add_gtest(rig_config_test SOURCES rig/rig_config_test.cpp LIBS xvert_rig_c
 
 # ---- rt_sim: xvert_sim, xvert_sim_config.
 xvert_add_gtest(rt_sim_metrics_test SOURCES rt_sim/metrics_test.cpp LIBS xvert_sim)
-foreach(name closed_loop command_timeline config_io delay_replay dispersion fc_model model sensors sonar_fault)
+foreach(name closed_loop command_timeline config_io delay_replay dispersion fc_model model sensors sonar_fault wind)
   xvert_add_gtest(rt_sim_${name}_test SOURCES rt_sim/${name}_test.cpp LIBS xvert_sim_config)
 endforeach()
 

@@ -369,6 +369,7 @@ StateVector VehicleModel::Derivative(const StateVector& x, const PreparedInput& 
     out->contacts = contacts;
     out->lowest_point_height_m = lowest;
     out->specific_force_b = f_ng / p_.mass_kg;
+    out->v_air_b = v_air;
   }
   return dx;
 }

@@ -69,6 +69,8 @@ struct ForceBreakdown {
   // Specific force (what an ideal accelerometer at the CG reads):
   // (f - f_gravity) / m, body axes.
   Eigen::Vector3d specific_force_b = Eigen::Vector3d::Zero();
+  // The velocity relative to the air, v_a = v_g - v_w, body axes.
+  Eigen::Vector3d v_air_b = Eigen::Vector3d::Zero();
 };
 
 class VehicleModel {
