@@ -3,6 +3,7 @@
 # gust passes the hovering vehicle at min_airspeed_mps: rise time 3 s.
 # Format: rt_sim/README.md, "Wind".
 steady_ned_mps: [0.0, 0.0, 0.0]
+start_s: 0.0                       # steady wind and turbulence from this time on (before: none)
 turbulence:
   enabled: false
   wind_speed_6m: 0.0

@@ -4,6 +4,7 @@
 # recirculation near the walls and ground, which the model does not have.
 # Format: rt_sim/README.md, "Wind".
 steady_ned_mps: [0.0, 0.0, 0.0]
+start_s: 6.0                       # from the end of the climb (5.3) on: rt_sim/README.md, "Wind"
 turbulence:
   enabled: true
   wind_speed_6m: 0.5

@@ -4,6 +4,7 @@
 # hover slipstream about 11 m/s) can hold: a stress case.
 # Format: rt_sim/README.md, "Wind".
 steady_ned_mps: [0.0, 10.0, 0.0]
+start_s: 0.0                       # steady wind and turbulence from this time on (before: none)
 turbulence:
   enabled: true
   wind_speed_6m: moderate

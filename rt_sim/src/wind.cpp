@@ -104,13 +104,15 @@ WindModel::WindModel(const WindParams& p, std::uint64_t flight_seed)
 const WindSample& WindModel::Step(double t_s, double dt_s, const Eigen::Vector3d& p_ned,
                                   const Eigen::Vector3d& v_ned) {
   WindSample& w = last_;
-  w.steady = p_.steady_ned_mps;
-  const double v_rel = (v_ned - p_.steady_ned_mps).norm();
+  const bool on = t_s >= p_.start_s;
+  w.steady = on ? p_.steady_ned_mps : Eigen::Vector3d::Zero();
+  const double v_rel = (v_ned - w.steady).norm();
   const double v = std::max(v_rel, p_.turbulence.min_airspeed_mps);
   w.airspeed_for_filters_mps = v;
   if (p_.turbulence.enabled) {
     const DrydenScales s = LowAltitudeScales(-p_ned.z(), p_.turbulence.w20_mps);
-    w.turbulence = turb_to_ned_ * dryden_.Step(dt_s, v, s);
+    const Eigen::Vector3d g = turb_to_ned_ * dryden_.Step(dt_s, v, s);
+    w.turbulence = on ? g : Eigen::Vector3d::Zero();
   }
   w.gust.setZero();
   for (int i = 0; i < p_.gust_count; ++i) {

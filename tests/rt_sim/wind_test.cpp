@@ -262,6 +262,28 @@ TEST(Gust, InAMeanWindItPassesAtTheWindSpeed) {
   EXPECT_NEAR(m.last().total.y(), 4.5, 1e-9);
 }
 
+TEST(WindModel, SteadyWindAndTurbulenceActFromTheStartTime) {
+  WindParams p;
+  p.steady_ned_mps = {0.0, 1.0, 0.0};
+  p.turbulence.enabled = true;
+  p.turbulence.w20_mps = 5.0;
+  p.start_s = 1.0;
+  WindModel late(p, 3);
+  p.start_s = 0.0;
+  WindModel early(p, 3);
+  for (int k = 0; k < 400; ++k) {
+    const double t = k * 0.005;
+    const WindSample a = late.Step(t, 0.005, Eigen::Vector3d(0, 0, -1), Eigen::Vector3d::Zero());
+    const WindSample& b = early.Step(t, 0.005, Eigen::Vector3d(0, 0, -1), Eigen::Vector3d::Zero());
+    if (t < 1.0) {
+      EXPECT_EQ(a.total, Eigen::Vector3d::Zero()) << t;
+    } else {
+      // The same realisation from then on: the filters ran from 0.
+      EXPECT_EQ(a.total, b.total) << t;
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------
 // The plant sees the air-relative velocity.
 
@@ -449,6 +471,7 @@ class WindFile : public ::testing::Test {
 std::string File(const std::string& w20 = "light", const std::string& gusts = "[]",
                  const std::string& min_v = "1.0") {
   return "steady_ned_mps: [1.0, 2.0, 0.0]\n"
+         "start_s: 0.5\n"
          "turbulence:\n"
          "  enabled: true\n"
          "  wind_speed_6m: " + w20 + "\n"
@@ -461,6 +484,7 @@ TEST_F(WindFile, ReadsEveryKey) {
   const WindParams w = LoadWind(Write(File("light", "\n  - amplitude_ned_mps: [0.0, 1.5, -0.5]\n    length_m: 3.0\n"
                                                     "    start_s: 16.0")));
   EXPECT_EQ(w.steady_ned_mps, Eigen::Vector3d(1.0, 2.0, 0.0));
+  EXPECT_EQ(w.start_s, 0.5);
   EXPECT_TRUE(w.turbulence.enabled);
   EXPECT_DOUBLE_EQ(w.turbulence.w20_mps, 15.0 * 1852.0 / 3600.0);
   EXPECT_EQ(w.turbulence.seed, 5U);
@@ -482,37 +506,40 @@ TEST_F(WindFile, ShippedFilesLoad) {
 }
 
 TEST_F(WindFile, RejectsAnUnknownIntensity) {
-  ExpectError(File("strong"), "turbulence.wind_speed_6m", 4, "must be light, moderate, severe");
-  ExpectError(File("\"light\""), "turbulence.wind_speed_6m", 4, "must be light, moderate, severe");
-  ExpectError(File("-1.0"), "turbulence.wind_speed_6m", 4, "must be in [0, 50]");
+  ExpectError(File("strong"), "turbulence.wind_speed_6m", 5, "must be light, moderate, severe");
+  ExpectError(File("\"light\""), "turbulence.wind_speed_6m", 5, "must be light, moderate, severe");
+  ExpectError(File("-1.0"), "turbulence.wind_speed_6m", 5, "must be in [0, 50]");
 }
 
 TEST_F(WindFile, RejectsAMissingOrUnknownKey) {
-  ExpectError("steady_ned_mps: [0, 0, 0]\ngusts: []\n", "turbulence", 1, "missing key");
-  ExpectError(File() + "gust: []\n", "gust", 8, "unknown key");
+  ExpectError("steady_ned_mps: [0, 0, 0]\ngusts: []\n", "start_s", 1, "missing key");
+  ExpectError(File() + "gust: []\n", "gust", 9, "unknown key");
   std::string t = File();
   t.replace(t.find("seed"), 4, "sed");
-  ExpectError(t, "turbulence.sed", 6, "unknown key");
+  ExpectError(t, "turbulence.sed", 7, "unknown key");
 }
 
 TEST_F(WindFile, RejectsBadValues) {
-  ExpectError(File("light", "[]", "0.0"), "turbulence.min_airspeed_mps", 5, "must be > 0");
-  ExpectError(File("light", "[]", "0.001"), "turbulence.min_airspeed_mps", 5, ">= 0.01");
-  ExpectError(File("light", "3"), "gusts", 7, "expected a list of gusts");
+  ExpectError(File("light", "[]", "0.0"), "turbulence.min_airspeed_mps", 6, "must be > 0");
+  ExpectError(File("light", "[]", "0.001"), "turbulence.min_airspeed_mps", 6, ">= 0.01");
+  ExpectError(File("light", "3"), "gusts", 8, "expected a list of gusts");
   ExpectError(File("light", "\n  - amplitude_ned_mps: [0.0, 1.5]\n    length_m: 3.0\n    start_s: 1.0"),
-              "gusts[0].amplitude_ned_mps", 8, "a list of 3 numbers");
+              "gusts[0].amplitude_ned_mps", 9, "a list of 3 numbers");
   ExpectError(File("light", "\n  - amplitude_ned_mps: [0.0, 1.5, 0.0]\n    length_m: 0.0\n    start_s: 1.0"),
-              "gusts[0].length_m", 9, "must be > 0");
+              "gusts[0].length_m", 10, "must be > 0");
   ExpectError(File("light", "\n  - amplitude_ned_mps: [0.0, 1.5, 0.0]\n    length_m: 2.0\n    start_s: -1.0"),
-              "gusts[0].start_s", 10, "must be >= 0");
+              "gusts[0].start_s", 11, "must be >= 0");
   std::string many = "\n";
   for (int i = 0; i < 9; ++i) many += "  - {amplitude_ned_mps: [0, 1, 0], length_m: 1.0, start_s: 1.0}\n";
-  ExpectError(File("light", many), "gusts", 7, "at most 8 gusts");
+  ExpectError(File("light", many), "gusts", 8, "at most 8 gusts");
   ExpectError("steady_ned_mps: [60.0, 0.0, 0.0]\n" + File().substr(File().find('\n') + 1), "steady_ned_mps", 1,
               "at most 50 m/s");
+  std::string start = File();
+  start.replace(start.find("start_s: 0.5"), 12, "start_s: -0.5");
+  ExpectError(start, "start_s", 2, "must be >= 0");
   std::string seed = File();
   seed.replace(seed.find("seed: 5"), 7, "seed: -2");
-  ExpectError(seed, "turbulence.seed", 6, "must be >= 0");
+  ExpectError(seed, "turbulence.seed", 7, "must be >= 0");
 }
 
 }  // namespace

@@ -70,6 +70,7 @@ WindParams LoadWind(const std::string& path) {
            w.steady_ned_mps = Vector3d(v);
            v.Require(w.steady_ned_mps.norm() <= 50.0, "must be at most 50 m/s in magnitude");
          }},
+        {"start_s", [&](const Value& v) { w.start_s = NonNegative(v); }},
         {"turbulence", [&](const Value& v) { ReadTurbulence(v, w.turbulence); }},
         {"gusts",
          [&](const Value& v) {

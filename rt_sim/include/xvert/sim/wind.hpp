@@ -80,6 +80,10 @@ struct WindParams {
   TurbulenceParams turbulence;
   std::array<GustParams, kMaxGusts> gusts{};
   int gust_count = 0;
+  // The steady wind and the turbulence act from this time on (zero before:
+  // the vehicle sheltered on its pad until then); the filters run from 0,
+  // so that the realisation does not depend on it. Gusts have their own.
+  double start_s = 0.0;
 
   // False: still air, the paper's assumption; the plant is then exactly
   // the model without wind, bit for bit.
