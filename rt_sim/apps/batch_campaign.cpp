@@ -57,12 +57,12 @@ int RunCampaign(const sim::LoadedExperiment& e, const sim::ExperimentConfig& cfg
   const bool dispersed = !o.dispersions_path.empty();
   if (dispersed) {
     try {
-      set = sim::LoadDispersions(o.dispersions_path, e.vehicle, e.sensors);
+      set = sim::LoadDispersions(o.dispersions_path, e.vehicle, e.sensors, e.wind);
     } catch (const std::exception& ex) {
       std::fprintf(stderr, "xvert_batch: %s\n", ex.what());
       return 2;
     }
-    plants = sim::DrawPlants(set, e.vehicle, e.sensors, o.seed, o.samples);
+    plants = sim::DrawPlants(set, e.vehicle, e.sensors, o.seed, o.samples, e.wind);
   } else {
     sim::PlantSample nominal;
     nominal.noise_seed = o.seed;
@@ -220,7 +220,7 @@ int RunCampaign(const sim::LoadedExperiment& e, const sim::ExperimentConfig& cfg
       std::fprintf(fr.get(), "parameter,controller,metric,rho,rho_abs_deviation\n");
       for (std::size_t j = 0; j < set.items.size(); ++j) {
         const sim::DispersedParameter& par = sim::DispersedParameters()[set.items[j].parameter];
-        const double nominal = par.get(e.vehicle, e.sensors);
+        const double nominal = par.get(e.vehicle, e.sensors, e.wind);
         std::vector<double> x, d;
         for (const auto& p : plants) {
           x.push_back(p.values[j]);

@@ -15,12 +15,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 using V = VehicleParams;
 using S = SensorParams;
+using W = WindParams;
 
 // Plain fields.
 #define XVERT_FIELD(NAME, UNIT, OBJ, EXPR, LO, LOC, HI, HIC)                                           \
   DispersedParameter {                                                                               \
-    NAME, UNIT, [](const V& v, const S& s) -> double { (void)v; (void)s; return OBJ.EXPR; },          \
-        [](V* v_ptr, S* s_ptr, double x) { (void)v_ptr; (void)s_ptr; OBJ##_ptr->EXPR = x; }, LO, LOC, \
+    NAME, UNIT, [](const V& v, const S& s, const W&) -> double { (void)v; (void)s; return OBJ.EXPR; }, \
+        [](V* v_ptr, S* s_ptr, W*, double x) { (void)v_ptr; (void)s_ptr; OBJ##_ptr->EXPR = x; }, LO, LOC, \
         HI, HIC                                                                                      \
   }
 
@@ -54,31 +55,45 @@ void ScaleCurve(std::array<double, 3>* c, double c0) {
   for (double& x : *c) x *= k;
 }
 
+// The steady wind's horizontal speed and the direction it blows towards
+// (deg clockwise from north), each set keeping the other; its vertical
+// component is left as the file gives it.
+double WindSpeed(const W& w) { return std::hypot(w.steady_ned_mps.x(), w.steady_ned_mps.y()); }
+double WindDirectionDeg(const W& w) {
+  return WindSpeed(w) > 0.0 ? std::atan2(w.steady_ned_mps.y(), w.steady_ned_mps.x()) * 180.0 / 3.14159265358979323846
+                            : 0.0;
+}
+void SetWind(W* w, double speed, double direction_deg) {
+  const double a = direction_deg * 3.14159265358979323846 / 180.0;
+  w->steady_ned_mps.x() = speed * std::cos(a);
+  w->steady_ned_mps.y() = speed * std::sin(a);
+}
+
 const std::vector<DispersedParameter>& Table() {
   static const std::vector<DispersedParameter> t = [] {
     std::vector<DispersedParameter> a{
 #define VF(NAME, UNIT, EXPR, LO, LOC, HI, HIC) XVERT_FIELD(NAME, UNIT, v, EXPR, LO, LOC, HI, HIC)
 #define SF(NAME, UNIT, EXPR, LO, LOC, HI, HIC) XVERT_FIELD(NAME, UNIT, s, EXPR, LO, LOC, HI, HIC)
         VF("geometry.mass_kg", "kg", mass_kg, 0.0, false, kInf, false),
-        {"geometry.inertia_kgm2.xx", "kg m^2", [](const V& v, const S&) { return v.inertia_kgm2(0, 0); },
-         [](V* v, S*, double x) { SetPlanarMoment(v, 0, x); }, 0.0, false, kInf, false},
-        {"geometry.inertia_kgm2.yy", "kg m^2", [](const V& v, const S&) { return v.inertia_kgm2(1, 1); },
-         [](V* v, S*, double x) { SetPlanarMoment(v, 1, x); }, 0.0, false, kInf, false},
+        {"geometry.inertia_kgm2.xx", "kg m^2", [](const V& v, const S&, const W&) { return v.inertia_kgm2(0, 0); },
+         [](V* v, S*, W*, double x) { SetPlanarMoment(v, 0, x); }, 0.0, false, kInf, false},
+        {"geometry.inertia_kgm2.yy", "kg m^2", [](const V& v, const S&, const W&) { return v.inertia_kgm2(1, 1); },
+         [](V* v, S*, W*, double x) { SetPlanarMoment(v, 1, x); }, 0.0, false, kInf, false},
         VF("geometry.inertia_kgm2.zz", "kg m^2", inertia_kgm2(2, 2), 0.0, false, kInf, false),
-        {"geometry.inertia_kgm2.xz", "kg m^2", [](const V& v, const S&) { return v.inertia_kgm2(0, 2); },
-         [](V* v, S*, double x) { v->inertia_kgm2(0, 2) = v->inertia_kgm2(2, 0) = x; }, -kInf, false, kInf, false},
-        {"geometry.cg_offset_m.x", "m", [](const V&, const S&) { return 0.0; },
-         [](V* v, S*, double x) { ShiftCg(v, 0, x); }, -0.05, true, 0.05, true},
-        {"geometry.cg_offset_m.y", "m", [](const V&, const S&) { return 0.0; },
-         [](V* v, S*, double x) { ShiftCg(v, 1, x); }, -0.05, true, 0.05, true},
-        {"geometry.cg_offset_m.z", "m", [](const V&, const S&) { return 0.0; },
-         [](V* v, S*, double x) { ShiftCg(v, 2, x); }, -0.05, true, 0.05, true},
+        {"geometry.inertia_kgm2.xz", "kg m^2", [](const V& v, const S&, const W&) { return v.inertia_kgm2(0, 2); },
+         [](V* v, S*, W*, double x) { v->inertia_kgm2(0, 2) = v->inertia_kgm2(2, 0) = x; }, -kInf, false, kInf, false},
+        {"geometry.cg_offset_m.x", "m", [](const V&, const S&, const W&) { return 0.0; },
+         [](V* v, S*, W*, double x) { ShiftCg(v, 0, x); }, -0.05, true, 0.05, true},
+        {"geometry.cg_offset_m.y", "m", [](const V&, const S&, const W&) { return 0.0; },
+         [](V* v, S*, W*, double x) { ShiftCg(v, 1, x); }, -0.05, true, 0.05, true},
+        {"geometry.cg_offset_m.z", "m", [](const V&, const S&, const W&) { return 0.0; },
+         [](V* v, S*, W*, double x) { ShiftCg(v, 2, x); }, -0.05, true, 0.05, true},
         VF("geometry.elevon_effectiveness", "-", elevon_effectiveness, 0.0, false, kInf, false),
         VF("geometry.wing_incidence_rad", "rad", wing_incidence_rad, -0.2, true, 0.2, true),
-        {"propulsion.ct", "-", [](const V& v, const S&) { return v.ct[0]; },
-         [](V* v, S*, double x) { ScaleCurve(&v->ct, x); }, 0.0, false, kInf, false},
-        {"propulsion.cp", "-", [](const V& v, const S&) { return v.cp[0]; },
-         [](V* v, S*, double x) { ScaleCurve(&v->cp, x); }, 0.0, false, kInf, false},
+        {"propulsion.ct", "-", [](const V& v, const S&, const W&) { return v.ct[0]; },
+         [](V* v, S*, W*, double x) { ScaleCurve(&v->ct, x); }, 0.0, false, kInf, false},
+        {"propulsion.cp", "-", [](const V& v, const S&, const W&) { return v.cp[0]; },
+         [](V* v, S*, W*, double x) { ScaleCurve(&v->cp, x); }, 0.0, false, kInf, false},
         VF("propulsion.prop_radius_m", "m", prop_radius_m, 0.0, false, kInf, false),
         VF("propulsion.battery_v", "V", battery_v, 0.0, false, kInf, false),
         VF("propulsion.motor_resistance_ohm", "ohm", motor_resistance_ohm, 0.0, false, kInf, false),
@@ -115,6 +130,12 @@ const std::vector<DispersedParameter>& Table() {
         SF("sensors.sonar_bias_m", "m", sonar_bias_m, -kInf, false, kInf, false),
         SF("sensors.sonar_sigma_m", "m", sonar_sigma_m, 0.0, true, kInf, false),
         SF("sensors.sonar_max_range_m", "m", sonar_max_range_m, 0.0, false, kInf, false),
+        {"wind.steady_speed_mps", "m/s", [](const V&, const S&, const W& w) { return WindSpeed(w); },
+         [](V*, S*, W* w, double x) { SetWind(w, x, WindDirectionDeg(*w)); }, 0.0, true, 50.0, true},
+        {"wind.steady_direction_deg", "deg", [](const V&, const S&, const W& w) { return WindDirectionDeg(w); },
+         [](V*, S*, W* w, double x) { SetWind(w, WindSpeed(*w), x); }, -360.0, true, 360.0, true},
+        {"wind.turbulence_w20_mps", "m/s", [](const V&, const S&, const W& w) { return w.turbulence.w20_mps; },
+         [](V*, S*, W* w, double x) { w->turbulence.w20_mps = x; }, 0.0, true, 50.0, true},
 #undef VF
 #undef SF
     };
@@ -263,7 +284,7 @@ std::uint64_t SampleNoiseSeed(std::uint64_t seed, int index) {
 }
 
 std::vector<PlantSample> DrawPlants(const DispersionSet& set, const VehicleParams& vehicle,
-                                    const SensorParams& sensors, std::uint64_t seed, int n) {
+                                    const SensorParams& sensors, std::uint64_t seed, int n, const WindParams& wind) {
   std::vector<PlantSample> out(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     out[static_cast<std::size_t>(i)].index = i;
@@ -273,7 +294,7 @@ std::vector<PlantSample> DrawPlants(const DispersionSet& set, const VehicleParam
   for (std::size_t j = 0; j < set.items.size(); ++j) {
     const Dispersion& d = set.items[j];
     const DispersedParameter& p = Table()[static_cast<std::size_t>(d.parameter)];
-    const double nominal = p.get(vehicle, sensors);
+    const double nominal = p.get(vehicle, sensors, wind);
     const std::vector<double> u = LatinHypercubeColumn(seed, p.name, n);
     for (int i = 0; i < n; ++i)
       out[static_cast<std::size_t>(i)].values[j] = DispersedValue(d, nominal, u[static_cast<std::size_t>(i)]);
@@ -281,9 +302,12 @@ std::vector<PlantSample> DrawPlants(const DispersionSet& set, const VehicleParam
   return out;
 }
 
-void ApplyPlantSample(const DispersionSet& set, const PlantSample& s, VehicleParams* vehicle, SensorParams* sensors) {
+void ApplyPlantSample(const DispersionSet& set, const PlantSample& s, VehicleParams* vehicle, SensorParams* sensors,
+                      WindParams* wind) {
+  WindParams scratch;
   for (std::size_t j = 0; j < set.items.size(); ++j)
-    Table()[static_cast<std::size_t>(set.items[j].parameter)].set(vehicle, sensors, s.values[j]);
+    Table()[static_cast<std::size_t>(set.items[j].parameter)].set(vehicle, sensors, wind ? wind : &scratch,
+                                                                  s.values[j]);
 }
 
 }  // namespace xvert::sim

@@ -177,7 +177,8 @@ TEST(Dispersion, NominalValuesLeaveThePlantAsItWas) {
   const Nominal n;
   const DispersionSet set = LoadDispersions(kShipped, n.v, n.s);
   PlantSample p;
-  for (const Dispersion& d : set.items) p.values.push_back(DispersedParameters()[d.parameter].get(n.v, n.s));
+  for (const Dispersion& d : set.items)
+    p.values.push_back(DispersedParameters()[d.parameter].get(n.v, n.s, WindParams{}));
   VehicleParams v = n.v;
   SensorParams s = n.s;
   ApplyPlantSample(set, p, &v, &s);

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "xvert/sim/campaign.hpp"
 #include "xvert/sim/closed_loop.hpp"
+#include "xvert/sim/dispersion_io.hpp"
 #include "xvert/sim/experiment.hpp"
 #include "xvert/sim/frames.hpp"
 #include "xvert/sim/trim.hpp"
@@ -498,7 +501,7 @@ TEST_F(WindFile, ReadsEveryKey) {
 }
 
 TEST_F(WindFile, ShippedFilesLoad) {
-  for (const char* name : {"calm", "indoor", "light", "moderate", "gust"}) {
+  for (const char* name : {"calm", "indoor", "breeze", "light", "moderate", "gust"}) {
     EXPECT_NO_THROW((void)LoadWind(kRoot + "/config/wind/" + name + ".yaml")) << name;
   }
   EXPECT_DOUBLE_EQ(LoadWind(kRoot + "/config/wind/light.yaml").turbulence.w20_mps, kW20LightMps);
@@ -540,6 +543,76 @@ TEST_F(WindFile, RejectsBadValues) {
   std::string seed = File();
   seed.replace(seed.find("seed: 5"), 7, "seed: -2");
   ExpectError(seed, "turbulence.seed", 7, "must be >= 0");
+}
+
+// ---------------------------------------------------------------------------
+// The wind as dispersed parameters of a Monte Carlo campaign.
+
+TEST_F(WindFile, SpeedAndDirectionDispersedAboutTheNominalWind) {
+  const LoadedExperiment e = LoadExperiment(DefaultExperimentConfig(kRoot));
+  WindParams nominal;
+  nominal.steady_ned_mps = {0.0, 1.0, -0.1};  // 1 m/s towards east (90 deg), a little updraft
+  nominal.turbulence.w20_mps = 2.0;
+  const std::string path = (dir_ / "disp.yaml").string();
+  std::ofstream(path) << "sampling: latin_hypercube\nparameters:\n"
+                         "  wind.steady_speed_mps: {uniform: 0.5}\n"
+                         "  wind.steady_direction_deg: {uniform: 180.0}\n"
+                         "  wind.turbulence_w20_mps: {scale_uniform: [0.5, 2.0]}\n";
+  const DispersionSet set = LoadDispersions(path, e.vehicle, e.sensors, nominal);
+  ASSERT_EQ(set.items.size(), 3U);
+  const std::vector<PlantSample> plants = DrawPlants(set, e.vehicle, e.sensors, 1, 20, nominal);
+  double lo = 1e9, hi = -1e9;
+  for (const PlantSample& p : plants) {
+    WindParams w = nominal;
+    VehicleParams v = e.vehicle;
+    SensorParams s = e.sensors;
+    ApplyPlantSample(set, p, &v, &s, &w);
+    const double speed = std::hypot(w.steady_ned_mps.x(), w.steady_ned_mps.y());
+    const double dir = std::atan2(w.steady_ned_mps.y(), w.steady_ned_mps.x()) * 180.0 / 3.14159265358979323846;
+    EXPECT_NEAR(speed, p.values[0], 1e-12);
+    EXPECT_GE(p.values[0], 0.5);
+    EXPECT_LE(p.values[0], 1.5);
+    // The direction about the nominal 90 deg, +-180.
+    EXPECT_NEAR(std::remainder(dir - p.values[1], 360.0), 0.0, 1e-9);
+    EXPECT_GE(p.values[1], -90.0);
+    EXPECT_LE(p.values[1], 270.0);
+    EXPECT_EQ(w.steady_ned_mps.z(), -0.1);  // the vertical part as the file gives it
+    EXPECT_EQ(w.turbulence.w20_mps, p.values[2]);
+    EXPECT_EQ(v.mass_kg, e.vehicle.mass_kg);  // nothing else moved
+    lo = std::min(lo, p.values[1]);
+    hi = std::max(hi, p.values[1]);
+  }
+  EXPECT_GT(hi - lo, 300.0);  // a Latin hypercube of 20 spans the range
+}
+
+TEST_F(WindFile, ADispersedWindSpeedMayNotBeNegative) {
+  const LoadedExperiment e = LoadExperiment(DefaultExperimentConfig(kRoot));
+  WindParams nominal;
+  nominal.steady_ned_mps = {1.0, 0.0, 0.0};
+  const std::string path = (dir_ / "disp.yaml").string();
+  std::ofstream(path) << "sampling: latin_hypercube\nparameters:\n  wind.steady_speed_mps: {uniform: 2.0}\n";
+  try {
+    (void)LoadDispersions(path, e.vehicle, e.sensors, nominal);
+    ADD_FAILURE() << "accepted a speed reaching -1 m/s";
+  } catch (const ConfigError& ex) {
+    EXPECT_EQ(ex.line(), 3) << ex.what();
+    EXPECT_NE(std::string(ex.what()).find("wind.steady_speed_mps must be in [0, 50]"), std::string::npos) << ex.what();
+  }
+}
+
+TEST(WindCampaign, EachSampleFliesItsOwnWind) {
+  // MakeCampaignSetup applies a sample's wind to the flight's wind.
+  ExperimentConfig c = DefaultExperimentConfig(kRoot);
+  LoadedExperiment e = LoadExperiment(c);
+  e.wind.steady_ned_mps = {0.5, 0.0, 0.0};
+  DispersionSet set;
+  set.items.push_back({FindDispersedParameter("wind.steady_direction_deg"), DistributionKind::kUniform, 90.0, 0.0});
+  ASSERT_GE(set.items[0].parameter, 0);
+  PlantSample p;
+  p.values = {90.0};
+  const SilSetup s = MakeCampaignSetup(e, ctrl::ControllerKind::kIndi, &set, &p, FcScaleParam::kNone, 1.0, 1);
+  EXPECT_NEAR(s.wind.steady_ned_mps.x(), 0.0, 1e-12);
+  EXPECT_NEAR(s.wind.steady_ned_mps.y(), 0.5, 1e-12);
 }
 
 }  // namespace

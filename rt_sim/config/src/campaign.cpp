@@ -54,7 +54,7 @@ bool ParseFcScaleSweep(const std::string& spec, FcScaleParam* param, std::vector
 SilSetup MakeCampaignSetup(const LoadedExperiment& e, ctrl::ControllerKind kind, const DispersionSet* set,
                            const PlantSample* sample, FcScaleParam param, double factor, std::uint64_t noise_seed) {
   SilSetup s = MakeSilSetup(e, kind, noise_seed);
-  if (set != nullptr && sample != nullptr) ApplyPlantSample(*set, *sample, &s.vehicle, &s.sensors);
+  if (set != nullptr && sample != nullptr) ApplyPlantSample(*set, *sample, &s.vehicle, &s.sensors, &s.wind);
   ctrl::ControlModel& m = s.fc.model;
   const float k = static_cast<float>(factor);
   switch (param) {

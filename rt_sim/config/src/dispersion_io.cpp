@@ -30,8 +30,9 @@ void CheckInertiaCorners(const DispersionSet& set, const VehicleParams& v, const
       const Dispersion& d = set.items[items[k]];
       const DispersedParameter& par = DispersedParameters()[static_cast<std::size_t>(d.parameter)];
       double lo = 0.0, hi = 0.0;
-      DispersionRange(d, par.get(v, s), &lo, &hi);
-      par.set(&p, &q, (c >> k) & 1 ? hi : lo);
+      WindParams w;
+      DispersionRange(d, par.get(v, s, w), &lo, &hi);
+      par.set(&p, &q, &w, (c >> k) & 1 ? hi : lo);
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(p.inertia_kgm2, Eigen::EigenvaluesOnly);
     const Eigen::Vector3d m = eig.eigenvalues();
@@ -45,7 +46,8 @@ void CheckInertiaCorners(const DispersionSet& set, const VehicleParams& v, const
 
 }  // namespace
 
-DispersionSet LoadDispersions(const std::string& path, const VehicleParams& vehicle, const SensorParams& sensors) {
+DispersionSet LoadDispersions(const std::string& path, const VehicleParams& vehicle, const SensorParams& sensors,
+                             const WindParams& wind) {
   DispersionSet set;
   set.source = path;
   YAML::Node root;
@@ -76,7 +78,7 @@ DispersionSet LoadDispersions(const std::string& path, const VehicleParams& vehi
              fields.push_back({p.name, [&, i](const Value& entry) {
                                  Dispersion d;
                                  d.parameter = static_cast<int>(i);
-                                 const double nominal = p.get(vehicle, sensors);
+                                 const double nominal = p.get(vehicle, sensors, wind);
                                  auto check = [&](const Value& at) {
                                    const std::string why = CheckPhysical(d, nominal);
                                    if (!why.empty()) at.Fail(std::string(ToString(d.kind)) + " " + why);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "xvert/sim/vehicle_params.hpp"
+#include "xvert/sim/wind.hpp"
 
 namespace xvert::sim {
 
@@ -27,8 +28,9 @@ namespace xvert::sim {
 struct DispersedParameter {
   const char* name;  // dotted, after the sections of config/xvert.yaml
   const char* unit;
-  double (*get)(const VehicleParams&, const SensorParams&);
-  void (*set)(VehicleParams*, SensorParams*, double value);
+  // The wind's entries (wind.*) act on the --wind file's parameters.
+  double (*get)(const VehicleParams&, const SensorParams&, const WindParams&);
+  void (*set)(VehicleParams*, SensorParams*, WindParams*, double value);
   double lo;
   bool lo_closed;
   double hi;
@@ -89,10 +91,14 @@ struct PlantSample {
 // The n dispersed plants of (set, seed): sample i is the same whatever
 // else is computed, in whatever order.
 std::vector<PlantSample> DrawPlants(const DispersionSet& set, const VehicleParams& vehicle,
-                                    const SensorParams& sensors, std::uint64_t seed, int n);
+                                    const SensorParams& sensors, std::uint64_t seed, int n,
+                                    const WindParams& wind = WindParams{});
 
 // The nominal vehicle and sensors with one sample's values set.
-void ApplyPlantSample(const DispersionSet& set, const PlantSample& s, VehicleParams* vehicle, SensorParams* sensors);
+// wind nullptr: the set must not disperse the wind (its entries are then
+// applied to a scratch copy and have no effect).
+void ApplyPlantSample(const DispersionSet& set, const PlantSample& s, VehicleParams* vehicle, SensorParams* sensors,
+                      WindParams* wind = nullptr);
 
 // The noise seed of sample `index` of a campaign seeded with `seed`.
 std::uint64_t SampleNoiseSeed(std::uint64_t seed, int index);

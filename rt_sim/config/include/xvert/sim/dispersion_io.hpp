@@ -16,6 +16,9 @@ namespace xvert::sim {
 
 // The nominal vehicle and sensors are what the spreads are taken about and
 // checked against. Throws ConfigError.
-DispersionSet LoadDispersions(const std::string& path, const VehicleParams& vehicle, const SensorParams& sensors);
+// wind: the nominal wind (the --wind file's; still air by default), about
+// which the wind.* entries spread.
+DispersionSet LoadDispersions(const std::string& path, const VehicleParams& vehicle, const SensorParams& sensors,
+                              const WindParams& wind = WindParams{});
 
 }  // namespace xvert::sim
