@@ -5,7 +5,7 @@
 # 23.1 m, sigma_w = 0.77 m/s, sigma_u = sigma_v = 1.51 m/s).
 # Format: rt_sim/README.md, "Wind".
 steady_ned_mps: [0.0, 5.0, 0.0]
-start_s: 0.0                       # steady wind and turbulence from this time on (before: none)
+start_s: 6.0                       # after the take-off (5 s in both maneuvers): rt_sim/README.md, "Wind"
 turbulence:
   enabled: true
   wind_speed_6m: light

@@ -4,7 +4,7 @@
 # hover slipstream about 11 m/s) can hold: a stress case.
 # Format: rt_sim/README.md, "Wind".
 steady_ned_mps: [0.0, 10.0, 0.0]
-start_s: 0.0                       # steady wind and turbulence from this time on (before: none)
+start_s: 6.0                       # after the take-off (5 s in both maneuvers): rt_sim/README.md, "Wind"
 turbulence:
   enabled: true
   wind_speed_6m: moderate
