@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
 #include "rt_loop.hpp"
+#include "xvert/sim/closed_loop.hpp"
 #include "xvert/sim/experiment.hpp"
+#include "xvert/sim/wind_io.hpp"
 
 namespace xvert::sim::node {
 namespace {
@@ -49,6 +52,66 @@ CommandPod CommandFor(std::uint64_t seq, float tau) {
   c.source = CommandSource::kFc;
   c.tau_right = c.tau_left = tau;
   return c;
+}
+
+// Wind in the node (--wind): the loop thread draws the turbulence and the
+// gust without allocating, and its SIL flight is the batch flight with the
+// same wind and seeds, step for step, bit for bit.
+TEST(RtLoopWind, SilFliesTheBatchFlightInTheSameWindWithoutAllocating) {
+  WindParams wind = LoadWind(std::string(XVERT_SOURCE_DIR) + "/config/wind/breeze.yaml");
+  wind.start_s = 0.0;
+  wind.gust_count = 1;
+  wind.gusts[0].amplitude_ned_mps = {0.0, 0.5, 0.0};
+  wind.gusts[0].length_m = 2.0;
+  wind.gusts[0].start_s = 4.0;
+  RtLoop::Config c = MakeConfig(Mode::kSil);
+  c.sim.wind = wind;
+  c.max_steps = 2000;
+  auto loop = std::make_unique<RtLoop>(c);
+  ASSERT_EQ(loop->error(), nullptr);
+  std::vector<StatePod> states;
+  std::uint64_t allocations = 0;
+  for (;;) {
+    bool more = false;
+    {
+      test_support::AllocationCounter counter;
+      more = loop->Step(nullptr);
+      allocations += counter.allocations();
+    }
+    StatePod st;
+    while (loop->states_out().Pop(&st)) states.push_back(st);
+    FramePod f;
+    while (loop->frames_out().Pop(&f)) {
+    }
+    LoopStatsPod ls;
+    while (loop->stats_out().Pop(&ls)) {
+    }
+    if (!more) break;
+  }
+  EXPECT_EQ(allocations, 0u);
+  ASSERT_GE(states.size(), 1900u);
+
+  const LoadedExperiment e = LoadExperiment(DefaultExperimentConfig(XVERT_SOURCE_DIR));
+  SilSetup s = MakeSilSetup(e, ctrl::ControllerKind::kIndi, 7);
+  s.wind = wind;
+  const SilResult batch = RunSil(s);
+  SilSetup still = s;
+  still.wind = WindParams{};
+  const SilResult calm = RunSil(still);
+  std::size_t compared = 0, differs_from_calm = 0;
+  for (const StatePod& st : states) {
+    const auto k = static_cast<std::size_t>(std::llround(st.sim_time_s / 0.005));
+    if (k >= batch.log.size()) continue;
+    ASSERT_EQ(batch.log[k].t_s, st.sim_time_s);
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_EQ(batch.log[k].x[StateIndex::kP + i], st.p_ned_m[static_cast<std::size_t>(i)]) << "t " << st.sim_time_s;
+      ASSERT_EQ(batch.log[k].x[StateIndex::kV + i], st.v_body_mps[static_cast<std::size_t>(i)]) << "t " << st.sim_time_s;
+    }
+    if (calm.log[k].x != batch.log[k].x) ++differs_from_calm;
+    ++compared;
+  }
+  EXPECT_GE(compared, 1900u);
+  EXPECT_GT(differs_from_calm, compared / 2);
 }
 
 // The counter is live in this binary: a deliberate allocation is seen.
