@@ -74,3 +74,14 @@ done
 mv "$OUT/cases.txt.new" "$OUT/cases.txt"
 /usr/bin/python3 "$ROOT/scripts/experimental_mc.py" --cases "$OUT/cases.txt" --samples "$N" \
   --png "$ROOT/rt_sim/doc/experimental_mc.png" | tee "$OUT/table.txt"
+
+# The gyro bias one axis at a time (rt_sim/README.md: all of it is the roll
+# gyro's, body x, the vertical at hover).
+for ax in x y z; do
+  printf 'sampling: latin_hypercube\nparameters:\n  sensors.gyr_bias_radps.%s: {uniform: 0.02}\n' "$ax" > "$OUT/files/gyro_bias_$ax.yaml"
+  nice -n 10 "$BATCH" --gains "$ROOT/config/gains/exp.yaml" --maneuver "$ROOT/config/maneuver_experimental.yaml" \
+    --dispersions "$OUT/files/gyro_bias_$ax.yaml" --samples 30 --no-plots --out "$OUT/gyro_bias_$ax" \
+    > "$OUT/gyro_bias_$ax.log" 2>&1 || { echo "experimental_mc: gyro bias $ax failed" >&2; exit 1; }
+  echo "gyro bias $ax only, +-0.02 rad/s, 30 flights:" | tee -a "$OUT/table.txt"
+  grep -A4 "Cont\." "$OUT/gyro_bias_$ax.log" | tee -a "$OUT/table.txt"
+done
