@@ -15,6 +15,8 @@ inline void NormaliseQuaternion(StateVector& x) {
 
 // k1_first: the derivative at x0 with u, when the caller has it already
 // (Simulator: the one Sense() evaluated); the same value Derivative gives.
+// u.wind_ned: the air's velocity, held over the step like the input
+// (wind.hpp).
 inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PreparedInput& u, double dt_s,
                            int substeps, const StateVector* k1_first = nullptr) {
   StateVector x = x0;
@@ -31,8 +33,10 @@ inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, con
 }
 
 inline StateVector Rk4Step(const VehicleModel& model, const StateVector& x0, const PlantInput& input, double dt_s,
-                           int substeps) {
-  return Rk4Step(model, x0, model.Prepare(input), dt_s, substeps);
+                           int substeps, const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero()) {
+  PreparedInput u = model.Prepare(input);
+  u.wind_ned = wind_ned;
+  return Rk4Step(model, x0, u, dt_s, substeps);
 }
 
 }  // namespace xvert::sim

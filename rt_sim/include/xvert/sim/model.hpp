@@ -47,6 +47,9 @@ struct ElevonTerms {
 struct PreparedInput {
   PlantInput u;
   ElevonTerms right, left, none;
+  // The air's velocity, NED [m/s], held with the input (wind.hpp); zero is
+  // still air, the paper's assumption (2.1.1).
+  Eigen::Vector3d wind_ned = Eigen::Vector3d::Zero();
 };
 
 // Everything Derivative() computes on the way, for sensors, tests and logs.
@@ -66,6 +69,8 @@ struct ForceBreakdown {
   // Specific force (what an ideal accelerometer at the CG reads):
   // (f - f_gravity) / m, body axes.
   Eigen::Vector3d specific_force_b = Eigen::Vector3d::Zero();
+  // The velocity relative to the air, v_a = v_g - v_w, body axes.
+  Eigen::Vector3d v_air_b = Eigen::Vector3d::Zero();
 };
 
 class VehicleModel {
