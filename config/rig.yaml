@@ -9,6 +9,10 @@ dds:
   shared_memory: true          # false: UDPv4 only (what crosses a real network)
   initial_peers: []            # unicast discovery peers, e.g. ["10.0.0.2"]; [] = multicast
 
+security:                      # DDS Security (hil_server/README.md, "DDS Security"); --no-security turns it off
+  enabled: true                # authenticate every role, access control, commands encrypted
+  directory: ../build/security # CA, identities, signed governance/permissions (scripts/security_setup.sh); relative to this file; XVERT_SECURITY_DIR overrides
+
 loop:
   rate_hz: 200                 # must equal 1 / dt_s of the gain preset
   priority: 80                 # SCHED_FIFO priority of the loop thread

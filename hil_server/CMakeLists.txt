@@ -38,9 +38,11 @@ target_link_libraries(xvert_monitor PUBLIC xvert_msgs PRIVATE xvert_rt)
 target_compile_options(xvert_monitor PRIVATE ${XVERT_WARNINGS})
 
 add_executable(xvert_listen apps/xvert_listen.cpp)
-target_link_libraries(xvert_listen PRIVATE xvert_dds xvert_rt CLI11::CLI11)
+target_link_libraries(xvert_listen PRIVATE xvert_dds xvert_rt xvert_rig_config CLI11::CLI11)
+target_compile_definitions(xvert_listen PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(xvert_dds_ping apps/xvert_dds_ping.cpp)
-target_link_libraries(xvert_dds_ping PRIVATE xvert_dds CLI11::CLI11 Threads::Threads)
+target_link_libraries(xvert_dds_ping PRIVATE xvert_dds xvert_rig_config CLI11::CLI11 Threads::Threads)
+target_compile_definitions(xvert_dds_ping PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(xvert_hil_server apps/xvert_hil_server.cpp)
 target_link_libraries(xvert_hil_server PRIVATE xvert_hil xvert_rig_config xvert_sim_config CLI11::CLI11)

@@ -36,6 +36,8 @@
 #     --can-fd                    CAN FD frames (2 per message) instead of classic 8-byte frames
 #     --partition P               the run's DDS partition (default: one of its own, hitl_PID_RANDOM)
 #     --wait-readers N            rt_sim waits for N frame readers, the server's among them (1)
+#     --no-security               server and simulator without DDS Security (hil_server/README.md,
+#                                 "DDS Security"; default: the rig's, on)
 #     --out DIR                   (out/hitl)   --quiet   --build DIR (build: where the binaries are)
 # Prints the simulator's report, the server's latency report, the end-to-end
 # breakdown of a frame's loop and the tracking metrics; JSON and the latency
@@ -46,7 +48,7 @@ BUILD="$ROOT/build"
 CONTROLLER=INDI GAINS="$ROOT/config/gains/hitl.yaml" MODE=hitl DURATION=0 SEED=1 POLICY=hold LOST_MS=100
 REBOOT=0 REBOOT_DOWN=0 PROC_DELAY=0 PROC_JITTER=0 IMPAIR="" NETNS=0 OUT="$ROOT/out/hitl" QUIET=0 FC_CPU=-1 FC_FIFO=0 SERVER_FIFO=0
 TRANSPORT=udp CAN_FD=0 PART="" WAIT_READERS=1 M0_TIME="" FC_KIND=emulator PIL_ICOUNT=0 PIL_RECORD="" LOCKSTEP_TIMEOUT_MS=1000
-EXTRA=()
+EXTRA=() SECURITY_ARGS=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --controller) CONTROLLER=$2; shift 2 ;;
@@ -75,6 +77,7 @@ while [ $# -gt 0 ]; do
     --out) OUT=$2; shift 2 ;;
     --partition) PART=$2; shift 2 ;;
     --wait-readers) WAIT_READERS=$2; shift 2 ;;
+    --no-security) SECURITY_ARGS=(--no-security); shift ;;
     --build) BUILD=$2; shift 2 ;;
     --quiet) QUIET=1; shift ;;
     --) shift; EXTRA=("$@"); break ;;
@@ -207,7 +210,7 @@ if [ -n "$IMPAIR" ]; then
 fi
 
 # 3. The HIL server (reliable DDS streams when the simulator is in lockstep).
-SERVER_EXTRA=("${SERVER_LINK[@]}" --fifo "$SERVER_FIFO")
+SERVER_EXTRA=("${SERVER_LINK[@]}" --fifo "$SERVER_FIFO" "${SECURITY_ARGS[@]}")
 [ "$MODE" = lockstep ] && SERVER_EXTRA+=(--reliable)
 "$BUILD/hil_server/xvert_hil_server" "${SERVER_EXTRA[@]}" --fc "$FC_TARGET" --bind "$SERVER_ADDR:$SERVER_PORT" --partition "$PART" \
   --policy "$POLICY" --lost-ms "$LOST_MS" --latency-log "$OUT/latency_log.csv" --report-json "$OUT/hil_server.json" \
@@ -218,7 +221,7 @@ sleep 0.5
 
 # 4. The simulator, in the foreground.
 SIM_ARGS=(--mode "$MODE" --controller "$CONTROLLER" --gains "$GAINS" --seed "$SEED" --partition "$PART"
-  --wait-readers "$WAIT_READERS" --report-json "$OUT/rt_sim.json" --truth-csv "$OUT/truth.csv")
+  --wait-readers "$WAIT_READERS" --report-json "$OUT/rt_sim.json" --truth-csv "$OUT/truth.csv" "${SECURITY_ARGS[@]}")
 [ "$DURATION" != 0 ] && SIM_ARGS+=(--duration "$DURATION")
 [ "$MODE" = lockstep ] && SIM_ARGS+=(--lockstep-timeout-ms "$LOCKSTEP_TIMEOUT_MS")
 [ "$QUIET" -eq 1 ] && SIM_ARGS+=(--quiet)

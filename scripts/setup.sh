@@ -7,7 +7,8 @@
 #    (one apt-get update, one apt-get install; no prompts, no stdin needed).
 # 2. Configures build/ with CMake + Ninja (Release) when build/ has no cache,
 #    no build.ninja, or the configure flags changed since the last configure.
-# 3. Builds everything with -j$(nproc).
+# 3. Makes the DDS Security files (scripts/security_setup.sh) if missing.
+# 4. Builds everything with -j$(nproc).
 #
 # Idempotent: a second run installs nothing and only lets Ninja check that the
 # build is up to date. Progress lines go to stderr, prefixed "[setup]".
@@ -63,6 +64,8 @@ PACKAGES=(
   # the Foxglove WebSocket bridge (xvert_foxglove_bridge): WebSocket++ over
   # standalone Asio, nlohmann JSON (node/npm for its tests: see tests/interop/mcap)
   libwebsocketpp-dev libasio-dev nlohmann-json3-dev
+  # DDS Security: the rig's CA, identities and signed permissions (scripts/security_setup.sh)
+  openssl
 )
 
 missing=()
@@ -88,6 +91,10 @@ if (( ${#missing[@]} > 0 )); then
     || die "/usr/bin/python3 cannot import matplotlib and numpy after the install"
   log "packages installed"
 fi
+
+# DDS Security files (config/rig.yaml security.directory, default build/security):
+# made once, kept after; a lab's own directory is named by XVERT_SECURITY_DIR.
+bash "$ROOT/scripts/security_setup.sh" || die "scripts/security_setup.sh failed"
 
 if [[ "${XVERT_SKIP_BUILD:-0}" == "1" ]]; then
   log "XVERT_SKIP_BUILD=1: not building"

@@ -186,6 +186,16 @@ foreach(t frames_reach_reader lockstep_deterministic lockstep_virtual_delay dds_
   set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 
+# DDS Security (hil_server/README.md, "DDS Security"): the strangers'
+# commands with the rig's security on and, for the command gate alone, off;
+# a stranger's frames against a server with and without security.
+add_test(NAME integration.stranger_commands_no_security
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/stranger_commands.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} open)
+add_test(NAME integration.stranger_frames
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/stranger_frames.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.stranger_commands_no_security integration.stranger_frames PROPERTIES
+                     SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE LABELS integration)
+
 # Processor in the loop: BNC, NDI and INDI fly the whole benchmark maneuver
 # in lockstep through xvert_hil_server with the firmware image in QEMU's
 # microbit machine and with the x86 emulator; the commands agree bit for

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <memory>
@@ -32,6 +33,7 @@
 #include <vector>
 
 #include "xvert/dds/participant.hpp"
+#include "xvert/rig/rig_config.hpp"
 #include "xvert/msg/topics.hpp"
 
 namespace {
@@ -89,6 +91,12 @@ int main(int argc, char** argv) {
   app.add_option("--partition", cfg.partition, "DDS partition");
   app.add_option("--qos", cfg.qos_file, "Fast DDS XML profiles; default: built-in");
   app.add_flag("--no-shm", no_shm, "UDPv4 only: no shared memory, no data sharing");
+  bool no_security = false;
+  std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
+  app.add_option("--rig", rig_path, "the rig file, for its DDS Security settings only");
+  app.add_flag("--no-security", no_security, "no DDS Security: no credentials (only a rig without security answers)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "unicast discovery peer, ip or ip:port (repeatable)");
   app.add_option("--rate", rate_hz, "frames per second")->check(CLI::Range(0.1, 100000.0));
   app.add_option("--duration", duration_s, "seconds of frames (rate * duration frames)")->check(CLI::PositiveNumber);
@@ -110,6 +118,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   cfg.shared_memory = !no_shm;
+  try {
+    rig::DdsOverrides so;
+    so.no_security = no_security;
+    so.security_dir = security_dir;
+    so.security_role = "simulator";
+    rig::ApplyRigSecurity(rig::LoadRig(rig_path), so, &cfg);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "xvert_dds_ping: %s\n", e.what());
+    return 2;
+  }
   cfg.initial_peers = peers;
 
   {  // Fast DDS logs to stdout by default; stdout is for the summary.

@@ -213,6 +213,12 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--report-json", report_path, "at exit: the clients (sent, dropped), samples taken, CPU");
   app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS (no shared memory, no data sharing)");
+  bool no_security = false;
+  std::string security_dir;
+  app.add_flag("--no-security", no_security,
+               "no DDS Security: no credentials, reads only the topics open to anyone (all but the commands)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "DDS unicast discovery peer, ip or ip:port (repeatable)");
   try {
     app.parse(argc, argv);
@@ -226,7 +232,8 @@ int main(int argc, char** argv) {
     // explicit --partition, even an empty one, is taken as given (and
     // refused below when it is not a plain name).
     const xvert::rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {}};
+        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {},
+        .no_security = no_security, .security_dir = security_dir, .security_role = "monitor"};
     xvert::rig::ApplyRigDds(xvert::rig::LoadRig(rig_path), flags, &cfg);
     if (app.count("--partition") > 0) cfg.partition = partition;
     if (const std::string why = dds::PartitionError(cfg.partition); !why.empty())

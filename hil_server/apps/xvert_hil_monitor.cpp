@@ -289,6 +289,12 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "stop after S seconds (0: until SIGINT or SIGTERM)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS (no shared memory, no data sharing)");
+  bool no_security = false;
+  std::string security_dir;
+  app.add_flag("--no-security", no_security,
+               "no DDS Security: no credentials, reads only the topics open to anyone (all but the commands)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "DDS unicast discovery peer, ip or ip:port (repeatable)");
   app.add_option("--fc-silent-ms", fc_silent_ms, "the FC is not answering after this long without a reply")
       ->check(CLI::Range(10.0, 10000.0));
@@ -304,7 +310,8 @@ int main(int argc, char** argv) {
     // explicit --partition, even an empty one, is taken as given (and
     // refused below when it is not a plain name).
     const rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {}};
+        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {},
+        .no_security = no_security, .security_dir = security_dir, .security_role = "monitor"};
     rig::ApplyRigDds(rig::LoadRig(rig_path), flags, &cfg);
     if (app.count("--partition") > 0) cfg.partition = partition;
     if (const std::string why = dds::PartitionError(cfg.partition); !why.empty())

@@ -50,6 +50,12 @@ int main(int argc, char** argv) {
   std::string rig_name;
   app.add_option("--rig-name", rig_name, "override the rig's name (announced in DDS discovery; a lab's monitor shows it)");
   app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS");
+  bool no_security = false;
+  std::string security_dir;
+  app.add_flag("--no-security", no_security,
+               "no DDS Security: no credentials, reads only the topics open to anyone (interop, benchmarks)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "DDS unicast discovery peer (repeatable)");
   app.add_option("--cpu", cpu, "pin the server's threads (default: the rig's dds_cpu)");
   int fifo = 0;
@@ -79,7 +85,7 @@ int main(int argc, char** argv) {
     // refused below when it is not a plain name).
     const xvert::rig::DdsOverrides flags{
         .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers,
-        .rig_name = rig_name};
+        .rig_name = rig_name, .no_security = no_security, .security_dir = security_dir, .security_role = "server"};
     xvert::rig::ApplyRigDds(rig, flags, &o.dds);
     if (app.count("--partition") > 0) o.dds.partition = partition;
     if (const std::string why = xvert::dds::PartitionError(o.dds.partition); !why.empty())

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <memory>
@@ -38,6 +39,7 @@
 #include <vector>
 
 #include "xvert/dds/participant.hpp"
+#include "xvert/rig/rig_config.hpp"
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/stop_signal_watcher.hpp"
@@ -289,6 +291,12 @@ int main(int argc, char** argv) {
   app.add_option("--partition", o.dds.partition, "DDS partition (one per rig)");
   app.add_option("--qos", o.dds.qos_file, "Fast DDS XML profiles (config/dds/xvert_qos.xml); default: built-in");
   app.add_flag("--no-shm", o.no_shm, "UDPv4 only: no shared memory, no data sharing");
+  bool no_security = false;
+  std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
+  app.add_option("--rig", rig_path, "the rig file, for its DDS Security settings only");
+  app.add_flag("--no-security", no_security, "no DDS Security: no credentials (only a rig without security answers)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "unicast discovery peer, ip or ip:port (repeatable)");
   app.add_option("--duration", o.duration_s, "how long to listen [s]")->check(CLI::PositiveNumber);
   app.add_option("--expect-count", expect, "exit 1 if the count is off by > 1 % or a sequence number is missing")
@@ -313,6 +321,16 @@ int main(int argc, char** argv) {
   o.dds.shared_memory = !o.no_shm;
   o.dds.initial_peers = peers;
   o.dds.participant_name = "xvert_listen";
+  try {
+    rig::DdsOverrides so;
+    so.no_security = no_security;
+    so.security_dir = security_dir;
+    so.security_role = "monitor";
+    rig::ApplyRigSecurity(rig::LoadRig(rig_path), so, &o.dds);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "xvert_listen: %s\n", e.what());
+    return 2;
+  }
 
   // Fast DDS logs to stdout by default; stdout is for the summary.
   {

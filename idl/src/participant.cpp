@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <new>
@@ -621,6 +622,49 @@ std::string RigNameFromUserData(std::string_view user_data) {
   return "";
 }
 
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const DdsConfig::Security& s, std::string* error) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (!s.enabled) return out;
+  if (std::find(std::begin(kSecurityRoles), std::end(kSecurityRoles), s.role) == std::end(kSecurityRoles)) {
+    SetError(error, "DDS Security: unknown role '" + s.role + "' (simulator, server, monitor, tuner or responder)");
+    return out;
+  }
+  if (s.directory.empty()) {
+    SetError(error, "DDS Security: no directory of security files");
+    return out;
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::absolute(s.directory);
+  struct File {
+    const char* property;
+    std::string name;
+  };
+  const File files[] = {
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", "ca.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", s.role + ".pem"},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", s.role + ".key"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", "ca.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.governance", "governance.p7s"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", "permissions_" + s.role + ".p7s"},
+  };
+  std::vector<std::pair<std::string, std::string>> props = {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+  };
+  for (const File& f : files) {
+    const fs::path p = dir / f.name;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) {
+      SetError(error, "DDS Security: " + p.string() + " not found (make the rig's files with scripts/security_setup.sh " +
+                          dir.string() + ", or turn security off with --no-security)");
+      return out;
+    }
+    props.emplace_back(f.property, "file://" + p.string());
+  }
+  return props;
+}
+
 std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::string* error) noexcept try {
   if (const std::string why = PartitionError(config.partition); !why.empty()) {
     SetError(error, why);
@@ -676,6 +720,15 @@ std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::s
     pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(announce.begin(), announce.end()));
   }
   if (!ConfigureTransports(config, &pqos, error)) return nullptr;
+  if (config.security.enabled) {
+    std::string why;
+    const auto props = SecurityProperties(config.security, &why);
+    if (props.empty()) {
+      SetError(error, why);
+      return nullptr;
+    }
+    for (const auto& [name, value] : props) pqos.properties().properties().emplace_back(name, value);
+  }
 
   auto impl = std::make_shared<detail::ParticipantImpl>();
   impl->config = config;
@@ -684,6 +737,9 @@ std::unique_ptr<Participant> Participant::Create(const DdsConfig& config, std::s
                                                   impl->discovery.get(), fdds::StatusMask::none());
   if (!impl->participant) {
     SetError(error, "cannot create a DDS participant on domain " + std::to_string(config.domain_id) +
+                        (config.security.enabled ? " with the DDS Security identity '" + config.security.role +
+                                                       "' of " + config.security.directory
+                                                 : std::string()) +
                         " (the Fast DDS log says why)");
     return nullptr;
   }

@@ -66,6 +66,12 @@ int main(int argc, char** argv) {
   app.add_option("--partition", partition, "override the rig's DDS partition");
   app.add_option("--rig-name", rig_name, "override the rig's name (announced in DDS discovery; a lab's monitor shows it)");
   app.add_flag("--no-shm", no_shm, "UDPv4 only (no shared-memory transport)");
+  bool no_security = false;
+  std::string security_dir;
+  app.add_flag("--no-security", no_security,
+               "no DDS Security: no credentials, reads only the topics open to anyone (interop, benchmarks)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "unicast discovery peer (repeatable)");
   app.add_flag("--no-noise", no_noise, "noise-free sensors");
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO and mlockall (the report says so)");
@@ -195,7 +201,10 @@ int main(int argc, char** argv) {
   // below when it is not a plain name).
   const xvert::rig::DdsOverrides flags{
       .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers,
-      .rig_name = rig_name};
+      .rig_name = rig_name, .no_security = no_security, .security_dir = security_dir,
+      // With --responder its own participant also writes the commands: an
+      // identity of its own, whose permissions say so (the simulator's do not).
+      .security_role = responder ? "responder" : "simulator"};
   xvert::rig::ApplyRigDds(rig, flags, &o.dds);
   if (app.count("--partition") > 0) o.dds.partition = partition;
   if (const std::string why = xvert::dds::PartitionError(o.dds.partition); !why.empty()) {

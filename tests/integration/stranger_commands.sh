@@ -10,9 +10,23 @@
 #   2. in partition '*' (NaN), which matches every partition
 #   3. from another network namespace over UDP only (out of range; root)
 # Each stranger's written count bounds what rt_sim reports it refused.
+#
+# Two layers, one run each (the third argument):
+#   secure (default)  the rig's DDS Security (hil_server/README.md, "DDS
+#                     Security"): the strangers have no credentials, and the
+#                     command topic is access-controlled and encrypted, so
+#                     their command writers are not even matched: rt_sim
+#                     receives only the server's commands and refuses none;
+#                     and a fourth stranger with the monitor's real
+#                     credentials cannot make a command writer at all
+#                     ("denied", exit 3).
+#   open              --no-security: the strangers' commands reach rt_sim
+#                     and its command gate refuses each one (foreign_writer).
 set -uo pipefail
 BUILD=$1
 SRC=$2
+LAYER=${3:-secure}
+case "$LAYER" in secure) SEC=() ;; open) SEC=(--no-security) ;; *) echo "usage: $0 BUILD SRC [secure|open]"; exit 2 ;; esac
 OUT=$(mktemp -d)
 NS="" VH=""
 INTRUDERS=()
@@ -30,7 +44,7 @@ source "$SRC/tests/integration/rig_lib.sh"
 
 loop() {  # out-dir partition frame-readers
   bash "$SRC/scripts/hitl_loop.sh" --build "$BUILD" --mode lockstep --controller INDI --duration 8 --seed 3 \
-    --partition "$2" --wait-readers "$3" --out "$OUT/$1" --quiet >"$OUT/$1.txt" 2>&1 ||
+    --partition "$2" --wait-readers "$3" --out "$OUT/$1" --quiet "${SEC[@]}" >"$OUT/$1.txt" 2>&1 ||
     { cat "$OUT/$1.txt"; fail "the $1 loop failed"; }
 }
 written() { sed -n 's/^frames \([0-9]*\) written \([0-9]*\)$/\2/p' "$1"; }
@@ -40,6 +54,14 @@ rows=$(($(wc -l <"$OUT/alone/truth.csv") - 1))
 [ "$rows" -eq 1600 ] || fail "expected 1600 steps of ground truth alone, got $rows"
 
 PART="it_stranger_$$"
+if [ "$LAYER" = secure ]; then
+  SECDIR="${XVERT_SECURITY_DIR:-$SRC/build/security}"
+  "$INTRUDER" --partition "$PART" --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>&1
+  rc=$?
+  [ "$rc" -eq 3 ] && grep -q '^denied: xvert_actuator_command$' "$OUT/monitor.txt" ||
+    { cat "$OUT/monitor.txt"; fail "a command writer with the monitor's credentials was not refused (exit $rc)"; }
+  echo "monitor credentials: $(cat "$OUT/monitor.txt")"
+fi
 "$INTRUDER" --partition "$PART" --values roll --duration 60 >"$OUT/roll.txt" 2>&1 &
 INTRUDERS+=($!)
 "$INTRUDER" --partition '*' --values nan --duration 60 >"$OUT/nan.txt" 2>&1 &
@@ -87,8 +109,14 @@ grep 'commands refused' "$OUT/attacked/rt_sim.txt"
 # arrive after the loop ended), so the strangers' written count only bounds
 # the refusals from above.
 [ $((received - refused)) -eq "$rows" ] || fail "received $received - refused $refused != the server's $rows answers"
-[ "$refused" -gt 0 ] && [ "$refused" -le "$total" ] || fail "refused $refused of the strangers' $total"
+if [ "$LAYER" = secure ]; then
+  # Not matched: not one of the strangers' commands came to the loop.
+  [ "$refused" -eq 0 ] && [ "$received" -eq "$rows" ] ||
+    fail "with security, $refused strangers' commands reached rt_sim (received $received for $rows frames)"
+else
+  [ "$refused" -gt 0 ] && [ "$refused" -le "$total" ] || fail "refused $refused of the strangers' $total"
+fi
 cmp -s "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" ||
   { diff "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" | head -4; fail "the strangers changed the flight"; }
 grep -qi nan "$OUT/attacked/truth.csv" && fail "NaN in the ground truth"
-echo "PASS: $rows steps bit-identical with and without the strangers; $refused of their $total commands refused"
+echo "PASS ($LAYER): $rows steps bit-identical with and without the strangers; of their $total commands $refused reached rt_sim and were refused"

@@ -31,3 +31,11 @@ add_test(NAME interop.cyclone_reads_fast_dds
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_interop.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:xvert_cyclone_reader>)
 set_tests_properties(interop.cyclone_reads_fast_dds PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)
+
+# The read-only path of a Cyclone reader into a rig with DDS Security on:
+# only the topics the lab leaves without access control (hil_server/README.md,
+# "DDS Security").
+add_test(NAME interop.cyclone_reads_secure_rig
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_secure.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:xvert_cyclone_reader>)
+set_tests_properties(interop.cyclone_reads_secure_rig PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL TRUE)

@@ -25,6 +25,11 @@
 #   - LoopStats (reliable, transient local): the last one's steps equal the
 #     run's;
 #   - partitions: a second Cyclone reader in another partition gets nothing.
+#
+# Cyclone DDS 0.10 from Debian has no DDS Security plugins: a rig with
+# security on (the default) lets it read only topics without access
+# control (tests/interop/cyclone_secure.sh). This test is the whole
+# interoperability, so rt_sim runs with --no-security.
 set -uo pipefail
 BUILD=$1
 SRC=$2
@@ -69,7 +74,7 @@ R2=$!
 PIDS+=($R1 $R2)
 sleep 0.5
 "$BUILD/rt_sim/xvert_rt_sim" --mode hitl --responder --controller INDI --duration 5 --domain "$DOMAIN" \
-  --partition "$PART" --peer 127.0.0.1 --wait-readers 1 --no-realtime --report-json "$OUT/rt_sim.json" \
+  --partition "$PART" --peer 127.0.0.1 --no-security --wait-readers 1 --no-realtime --report-json "$OUT/rt_sim.json" \
   --truth-csv "$OUT/truth.csv" >"$OUT/rt_sim.txt" 2>"$OUT/rt_sim.err"
 sim_rc=$?
 wait "$R1"; r1_rc=$?

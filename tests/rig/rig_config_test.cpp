@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstdlib>
 #include <string>
 
 #include "xvert/rig/rig_config.hpp"
@@ -30,6 +31,9 @@ TEST(RigConfig, ShippedFileLoads) {
   EXPECT_FALSE(r.can_fd);
   EXPECT_EQ(r.can_base_id, 0x120);
   EXPECT_EQ(r.command_apply, "arrival");
+  // Secure by default, the files next to the build (scripts/security_setup.sh).
+  EXPECT_TRUE(r.security_enabled);
+  EXPECT_EQ(r.security_directory, (std::filesystem::path(kRoot) / "build/security").lexically_normal().string());
 }
 
 struct BadRig {
@@ -81,7 +85,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRig{"fd", "can_fd: false", "can_fd: no", "fc_link.can_fd"},
                       BadRig{"apply", "command_apply: arrival", "command_apply: late", "loop.command_apply"},
                       BadRig{"name_slash", "name: loopback", "name: lab/rig1", "name"},
-                      BadRig{"name_space", "name: loopback", "name: \"rig 1\"", "name"}),
+                      BadRig{"name_space", "name: loopback", "name: \"rig 1\"", "name"},
+                      BadRig{"sec_enabled", "enabled: true", "enabled: yes please", "security.enabled"},
+                      BadRig{"sec_dir", "directory: ../build/security", "directory: \"\"", "security.directory"},
+                      BadRig{"sec_unknown", "enabled: true", "enable: true", "security.enable"},
+                      BadRig{"sec_missing", "directory: ../build/security", "", "security"}),
     [](const ::testing::TestParamInfo<BadRig>& p) { return std::string(p.param.name); });
 
 // The rig's DDS settings, each overridden by a process's flag when given;
@@ -115,6 +123,80 @@ TEST(RigConfig, DdsSettingsFromTheRigUnlessOverridden) {
   EXPECT_EQ(cfg.qos_file, "/q.xml");
   EXPECT_FALSE(cfg.shared_memory);
   EXPECT_EQ(cfg.initial_peers, std::vector<std::string>{"10.0.0.2"});
+}
+
+// Security: the rig's (on, its directory) with the process's role; the
+// environment's directory over the rig's, --security-dir over both;
+// --no-security turns it off, and so does the rig.
+TEST(RigConfig, SecurityFromTheRigEnvironmentAndFlags) {
+  ::unsetenv(kSecurityDirEnv);
+  RigParams r = LoadRig(kRoot + "/config/rig.yaml");
+  dds::DdsConfig cfg;
+  DdsOverrides o;
+  o.security_role = "server";
+  ApplyRigDds(r, o, &cfg);
+  EXPECT_TRUE(cfg.security.enabled);
+  EXPECT_EQ(cfg.security.directory, r.security_directory);
+  EXPECT_EQ(cfg.security.role, "server");
+
+  ::setenv(kSecurityDirEnv, "/lab/ca", 1);
+  ApplyRigDds(r, o, &cfg);
+  EXPECT_EQ(cfg.security.directory, "/lab/ca");
+  o.security_dir = "/flag/dir";
+  ApplyRigDds(r, o, &cfg);
+  EXPECT_EQ(cfg.security.directory, "/flag/dir");
+  ::unsetenv(kSecurityDirEnv);
+
+  o.no_security = true;
+  ApplyRigDds(r, o, &cfg);
+  EXPECT_FALSE(cfg.security.enabled);
+  o.no_security = false;
+  r.security_enabled = false;
+  ApplyRigDds(r, o, &cfg);
+  EXPECT_FALSE(cfg.security.enabled);
+}
+
+// The participant properties name the role's files; a missing file or an
+// unknown role is one line, before Fast DDS is asked.
+TEST(RigConfig, SecurityPropertiesNameTheRolesFiles) {
+  const std::string dir = ::testing::TempDir() + "/xvert_sec_props";
+  std::filesystem::create_directories(dir);
+  for (const char* f : {"ca.pem", "monitor.pem", "monitor.key", "governance.p7s", "permissions_monitor.p7s"})
+    std::ofstream(dir + "/" + f) << "x";
+  dds::DdsConfig::Security s{true, dir, "monitor"};
+  std::string err;
+  const auto props = dds::SecurityProperties(s, &err);
+  ASSERT_EQ(props.size(), 9u) << err;
+  auto value = [&](const std::string& k) {
+    for (const auto& [n, v] : props)
+      if (n == k) return v;
+    return std::string("(none)");
+  };
+  const std::string abs = std::filesystem::absolute(dir).string();
+  EXPECT_EQ(value("dds.sec.auth.plugin"), "builtin.PKI-DH");
+  EXPECT_EQ(value("dds.sec.access.plugin"), "builtin.Access-Permissions");
+  EXPECT_EQ(value("dds.sec.crypto.plugin"), "builtin.AES-GCM-GMAC");
+  EXPECT_EQ(value("dds.sec.auth.builtin.PKI-DH.identity_ca"), "file://" + abs + "/ca.pem");
+  EXPECT_EQ(value("dds.sec.auth.builtin.PKI-DH.identity_certificate"), "file://" + abs + "/monitor.pem");
+  EXPECT_EQ(value("dds.sec.auth.builtin.PKI-DH.private_key"), "file://" + abs + "/monitor.key");
+  EXPECT_EQ(value("dds.sec.access.builtin.Access-Permissions.permissions_ca"), "file://" + abs + "/ca.pem");
+  EXPECT_EQ(value("dds.sec.access.builtin.Access-Permissions.governance"), "file://" + abs + "/governance.p7s");
+  EXPECT_EQ(value("dds.sec.access.builtin.Access-Permissions.permissions"),
+            "file://" + abs + "/permissions_monitor.p7s");
+
+  s.role = "server";  // no server.pem there
+  err.clear();
+  EXPECT_TRUE(dds::SecurityProperties(s, &err).empty());
+  EXPECT_NE(err.find("server.pem not found"), std::string::npos) << err;
+  s.role = "admin";
+  err.clear();
+  EXPECT_TRUE(dds::SecurityProperties(s, &err).empty());
+  EXPECT_NE(err.find("unknown role 'admin'"), std::string::npos) << err;
+  s.enabled = false;
+  err.clear();
+  EXPECT_TRUE(dds::SecurityProperties(s, &err).empty());
+  EXPECT_TRUE(err.empty());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -12,7 +12,19 @@
 // Its writer is RELIABLE, so that it matches a lockstep rig's reliable
 // command reader as well as a best-effort one. Prints "written N" at exit.
 //
+// With --write frames it is a stranger simulator instead: it publishes
+// sensor frames of its own at 200 Hz (run id 4242), for a server to answer
+// or not; it prints "frames 0 written N".
+//
+// Credentials (DDS Security, hil_server/README.md): none by default, a
+// participant that cannot authenticate. With --security-dir DIR --role R it
+// authenticates with role R's identity from the rig's files (e.g. monitor:
+// a real credential that grants no writing). A writer that the
+// permissions refuse cannot be created: it prints "denied: <topic>" and
+// exits 3.
+//
 //   xvert_test_intruder --partition P [--values roll|nan|range] [--name N]
+//       [--write commands|frames] [--security-dir DIR --role R]
 //       [--udp-only] [--peer IP] [--domain D] [--duration S]
 #include <atomic>
 #include <chrono>
@@ -54,7 +66,8 @@ int Usage(const char* why) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string partition, values = "roll", name = "xvert_intruder", peer;
+  std::string partition, values = "roll", name = "xvert_intruder", peer, write = "commands";
+  xvert::dds::DdsConfig::Security security;
   bool udp_only = false;
   int domain = 0;
   double duration_s = 120.0;
@@ -68,9 +81,15 @@ int main(int argc, char** argv) {
     else if (a == "--domain") domain = std::stoi(next());
     else if (a == "--duration") duration_s = std::stod(next());
     else if (a == "--udp-only") udp_only = true;
+    else if (a == "--write") write = next();
+    else if (a == "--security-dir") security.directory = next();
+    else if (a == "--role") security.role = next();
     else return Usage(("unknown option " + a).c_str());
   }
   if (values != "roll" && values != "nan" && values != "range") return Usage("--values roll|nan|range");
+  if (write != "commands" && write != "frames") return Usage("--write commands|frames");
+  security.enabled = !security.directory.empty();
+  if (security.enabled != !security.role.empty()) return Usage("--security-dir and --role go together");
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
 
@@ -84,6 +103,12 @@ int main(int argc, char** argv) {
     frtps::Locator_t loc(LOCATOR_KIND_UDPv4, 0);
     if (!frtps::IPLocator::setIPv4(loc, peer)) return Usage("--peer: an IPv4 address");
     pq.wire_protocol().builtin.initialPeersList.push_back(loc);
+  }
+  if (security.enabled) {
+    std::string why;
+    const auto props = xvert::dds::SecurityProperties(security, &why);
+    if (props.empty()) return Usage(why.c_str());
+    for (const auto& [k, v] : props) pq.properties().properties().emplace_back(k, v);
   }
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipant* p = factory->create_participant(domain, pq);
@@ -111,9 +136,40 @@ int main(int argc, char** argv) {
   rq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
   rq.history().depth = 64;
   rq.data_sharing().off();
-  fdds::DataWriter* w = pub ? pub->create_datawriter(commands, wq) : nullptr;
-  fdds::DataReader* r = sub ? sub->create_datareader(frames, rq) : nullptr;
-  if (!w || !r) return Usage("cannot create the endpoints");
+  if (!pub || !sub) return Usage("cannot create the publisher and subscriber");
+  if (write == "frames") {
+    wq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+    fdds::DataWriter* fw = pub->create_datawriter(frames, wq);
+    if (!fw) {
+      std::printf("denied: %s\n", std::string(xvert::msg::topic::kSensorFrame).c_str());
+      return 3;
+    }
+    std::uint64_t written = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const auto until = start + std::chrono::duration<double>(duration_s);
+    xvert::msg::SensorFrame f;
+    f.run_id(4242);
+    for (std::uint32_t seq = 0; !g_stop.load() && std::chrono::steady_clock::now() < until; ++seq) {
+      f.seq(seq);
+      f.sim_time_s(seq * 0.005);
+      f.send_mono_ns(static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+              .count()));
+      if (fw->write(&f)) ++written;
+      std::this_thread::sleep_until(start + std::chrono::microseconds(5000) * (seq + 1));
+    }
+    std::printf("frames 0 written %llu\n", static_cast<unsigned long long>(written));
+    p->delete_contained_entities();
+    factory->delete_participant(p);
+    return 0;
+  }
+  fdds::DataWriter* w = pub->create_datawriter(commands, wq);
+  if (!w) {
+    std::printf("denied: %s\n", std::string(xvert::msg::topic::kActuatorCommand).c_str());
+    return 3;
+  }
+  fdds::DataReader* r = sub->create_datareader(frames, rq);
+  if (!r) return Usage("cannot create the frame reader");
 
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::uint64_t written = 0, frames_seen = 0;

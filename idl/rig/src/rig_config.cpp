@@ -1,6 +1,7 @@
 #include "xvert/rig/rig_config.hpp"
 
 #include <charconv>
+#include <cstdlib>
 #include <filesystem>
 
 #include "xvert/yaml/strict_yaml.hpp"
@@ -90,6 +91,20 @@ RigParams LoadRig(const std::string& path) {
                 }},
            });
          }},
+        {"security",
+         [&](const Value& s) {
+           s.Fields({
+               {"enabled", [&](const Value& v) { r.security_enabled = v.Boolean(); }},
+               {"directory",
+                [&](const Value& v) {
+                  // May not exist yet: scripts/security_setup.sh makes it,
+                  // and a process that needs it names the missing file.
+                  const std::filesystem::path d = NonEmptyString(v);
+                  r.security_directory =
+                      d.is_absolute() ? d.string() : (std::filesystem::path(path).parent_path() / d).lexically_normal().string();
+                }},
+           });
+         }},
         {"fc_link",
          [&](const Value& s) {
            // "a.b.c.d:port", port 1..65535 (the address itself is checked
@@ -134,6 +149,16 @@ void ApplyRigDds(const RigParams& rig, const DdsOverrides& o, dds::DdsConfig* cf
   cfg->shared_memory = rig.shared_memory && !o.no_shm;
   cfg->initial_peers = o.initial_peers.empty() ? rig.initial_peers : o.initial_peers;
   cfg->rig_name = o.rig_name.empty() ? rig.name : o.rig_name;
+  ApplyRigSecurity(rig, o, cfg);
+}
+
+void ApplyRigSecurity(const RigParams& rig, const DdsOverrides& o, dds::DdsConfig* cfg) {
+  cfg->security.enabled = rig.security_enabled && !o.no_security;
+  const char* env = std::getenv(kSecurityDirEnv);
+  cfg->security.directory = !o.security_dir.empty() ? o.security_dir
+                            : (env && *env)          ? std::string(env)
+                                                     : rig.security_directory;
+  cfg->security.role = o.security_role;
 }
 
 }  // namespace xvert::rig

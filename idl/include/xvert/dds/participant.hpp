@@ -89,7 +89,29 @@ struct DdsConfig {
   // domain names each rig it finds. Empty: no user data. Checked by
   // RigNameError.
   std::string rig_name;
+  // DDS Security (the builtin PKI-DH, Access-Permissions and AES-GCM-GMAC
+  // plugins; hil_server/README.md, "DDS Security"). Off: a participant
+  // without credentials, as before; it still reads the topics that the
+  // rig's governance leaves readable (all but the commands). On: the
+  // participant authenticates with the certificate of `role` and may
+  // publish and subscribe only what that role's permissions grant.
+  struct Security {
+    bool enabled = false;
+    // The directory scripts/security_setup.sh fills: ca.pem (identity and
+    // permissions CA), <role>.pem, <role>.key, governance.p7s,
+    // permissions_<role>.p7s.
+    std::string directory;
+    // One of kSecurityRoles: simulator, server, monitor, tuner, responder.
+    std::string role;
+  } security;
 };
+
+// The roles the rig's security files have an identity for.
+inline constexpr std::string_view kSecurityRoles[] = {"simulator", "server", "monitor", "tuner", "responder"};
+// The Fast DDS participant properties that turn on DDS Security for `s`
+// (name, value), or empty with a one-line reason in *error when `s` names
+// an unknown role or a file is missing. Empty and no error when s is off.
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const DdsConfig::Security& s, std::string* error);
 
 // Partition names. DDS matches partition names as fnmatch patterns, so a
 // name with a wildcard would join other rigs' partitions (or all of them),
@@ -130,7 +152,8 @@ struct DiscoveredParticipant {
 // after its role; rt_sim takes commands only from a participant of the
 // server role, and its --wait-readers waits for one. A name is no
 // credential (anyone can take it): against a stranger who imitates the
-// server, the rig's DDS Security identities are the defence.
+// server, the rig's DDS Security identities are the defence
+// (DdsConfig::security; hil_server/README.md, "DDS Security").
 namespace role {
 inline constexpr std::string_view kSimulator = "xvert_rt_sim";
 inline constexpr std::string_view kServer = "xvert_hil_server";

@@ -49,14 +49,23 @@ struct RigParams {
   std::string can_interface = "can0";
   bool can_fd = false;
   int can_base_id = 0x120;           // downlink id; the uplink is base + 1
+  // DDS Security (hil_server/README.md, "DDS Security"): on by default; the
+  // directory of the CA, the identities and the signed governance and
+  // permissions (scripts/security_setup.sh), resolved against the rig
+  // file's folder. XVERT_SECURITY_DIR, then a process's --security-dir,
+  // override the directory (a lab's own CA).
+  bool security_enabled = true;
+  std::string security_directory;
 };
 
 // config/rig.yaml. Throws xvert::yaml::ConfigError.
 RigParams LoadRig(const std::string& path);
 
 // A process's command-line overrides of the rig's DDS settings (--domain,
-// --partition, --qos, --no-shm, --peer, --rig-name); empty or negative: the
-// rig's.
+// --partition, --qos, --no-shm, --peer, --rig-name, --no-security,
+// --security-dir); empty or negative: the rig's. security_role is the
+// process's own (dds::kSecurityRoles: rt_sim "simulator", hil_server
+// "server", the monitors "monitor", ...), not a flag.
 struct DdsOverrides {
   int domain_id = -1;
   std::string partition;
@@ -64,11 +73,24 @@ struct DdsOverrides {
   bool no_shm = false;
   std::vector<std::string> initial_peers;
   std::string rig_name;
+  bool no_security = false;
+  std::string security_dir;
+  std::string security_role;
 };
 
-// Sets cfg's domain, partition, QoS file, transports, discovery peers and
-// rig name from the rig, each overridden when `o` says so; the rest of cfg
-// (participant name, discovery tracking) is left as it is.
+// The environment variable that names a lab's own security directory,
+// over the rig file's (a --security-dir flag goes over both).
+inline constexpr const char* kSecurityDirEnv = "XVERT_SECURITY_DIR";
+
+// Sets cfg's domain, partition, QoS file, transports, discovery peers, rig
+// name and DDS Security (on unless the rig or --no-security turns it off;
+// directory: --security-dir, else $XVERT_SECURITY_DIR, else the rig's;
+// role: o.security_role) from the rig, each overridden when `o` says so;
+// the rest of cfg (participant name, discovery tracking) is left as it is.
 void ApplyRigDds(const RigParams& rig, const DdsOverrides& o, dds::DdsConfig* cfg);
+// Only the DDS Security part of ApplyRigDds (cfg->security), for the DDS
+// tools that take everything else from their own flags (xvert_listen,
+// xvert_dds_ping).
+void ApplyRigSecurity(const RigParams& rig, const DdsOverrides& o, dds::DdsConfig* cfg);
 
 }  // namespace xvert::rig
