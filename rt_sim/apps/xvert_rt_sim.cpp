@@ -79,7 +79,13 @@ int main(int argc, char** argv) {
   app.add_option("--truth-csv", truth_csv, "write the ground truth of every step to this CSV");
   app.add_option("--report-json", report_json, "write the final report as JSON here");
   app.add_flag("--quiet", quiet, "no progress lines");
-  app.add_option("--wait-readers", wait_readers, "wait (10 s at most) for this many frame readers before starting");
+  app.add_option("--wait-readers", wait_readers,
+                 "wait (--wait-timeout at most) for this many frame readers before starting");
+  double wait_timeout_s = -1.0;
+  app.add_option("--wait-timeout", wait_timeout_s,
+                 "how long --wait-readers waits [s] (default 10; 60 with DDS Security: every match waits for an "
+                 "authentication handshake, seconds on a loaded host)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "override the rig's lockstep timeout");
   bool soak = false;
   double summary_every_s = 0.0, truth_max_mb = 0.0, linger_s = -1.0;
@@ -213,6 +219,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.dds.participant_name = std::string(xvert::dds::role::kSimulator);
+  o.wait_timeout_s = wait_timeout_s > 0.0 ? wait_timeout_s : (o.dds.security.enabled ? 60.0 : 10.0);
   o.responder = responder;
   o.responder_fc = s.fc;
   o.publisher_cpu = rig.dds_cpu;

@@ -424,8 +424,11 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     }
     // The loop must not start before the command path exists, or lockstep
     // would count the discovery time as timeouts.
-    if (!frame_writer->WaitForMatch(1, milliseconds(5000)) || !command_reader->WaitForMatch(1, milliseconds(5000))) {
-      res.error = "DDS: the in-process responder did not match within 5 s";
+    // With DDS Security even the participant's own endpoints exchange
+    // crypto tokens before they match: slower on a loaded host.
+    const milliseconds own(o.dds.security.enabled ? 30000 : 5000);
+    if (!frame_writer->WaitForMatch(1, own) || !command_reader->WaitForMatch(1, own)) {
+      res.error = "DDS: the in-process responder did not match within " + std::to_string(own.count() / 1000) + " s";
       return res;
     }
   }

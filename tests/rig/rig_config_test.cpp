@@ -89,7 +89,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRig{"sec_enabled", "enabled: true", "enabled: yes please", "security.enabled"},
                       BadRig{"sec_dir", "directory: ../build/security", "directory: \"\"", "security.directory"},
                       BadRig{"sec_unknown", "enabled: true", "enable: true", "security.enable"},
-                      BadRig{"sec_missing", "directory: ../build/security", "", "security"}),
+                      BadRig{"sec_missing", "directory: ../build/security", "", "security.directory"}),
     [](const ::testing::TestParamInfo<BadRig>& p) { return std::string(p.param.name); });
 
 // The rig's DDS settings, each overridden by a process's flag when given;
