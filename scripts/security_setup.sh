@@ -19,7 +19,9 @@
 #   <role>.pem <role>.key                per role: simulator server monitor tuner responder
 #   governance.xml governance.p7s        the domain's rules, and signed
 #   permissions_<role>.xml/.p7s          what each role may publish and subscribe, and signed
-# Environment: XVERT_SECURITY_OPEN_TOPICS="xvert_vehicle_state xvert_loop_stats ..."
+# Environment: XVERT_SECURITY_NO_RESPONDER=1: no responder identity (and
+#   any there removed): only the server's certificate may write commands.
+# XVERT_SECURITY_OPEN_TOPICS="xvert_vehicle_state xvert_loop_stats ..."
 #   topics left without access control, for readers without credentials
 #   (see the governance below); default none.
 set -euo pipefail
@@ -28,6 +30,12 @@ FORCE=0
 if [[ "${1:-}" == "--force" ]]; then FORCE=1; shift; fi
 DIR="${1:-${XVERT_SECURITY_DIR:-$ROOT/build/security}}"
 ROLES=(simulator server monitor tuner responder)
+# A rig that flies only a real server can do without the responder, the
+# one identity besides the server's that may write commands.
+if [[ "${XVERT_SECURITY_NO_RESPONDER:-0}" == "1" ]]; then
+  ROLES=(simulator server monitor tuner)
+  rm -f "$DIR"/responder.pem "$DIR"/responder.key "$DIR"/permissions_responder.*
+fi
 # Certificates are valid for 10 years; the permissions' validity the same.
 DAYS=3650
 log() { echo "[security] $*" >&2; }

@@ -13,10 +13,13 @@
 #
 # Two layers, one run each (the third argument):
 #   secure (default)  the rig's DDS Security (hil_server/README.md, "DDS
-#                     Security"): the strangers have no credentials, and the
-#                     command topic is access-controlled and encrypted, so
-#                     their command writers are not even matched: rt_sim
-#                     receives only the server's commands and refuses none;
+#                     Security"): the strangers have no credentials, so they
+#                     get no frames either; they write commands blind, every
+#                     5 ms. The command topic is access-controlled and
+#                     encrypted, so their command writers are not even
+#                     matched: rt_sim receives only the server's commands
+#                     and refuses none (a command of theirs that reached it
+#                     would be refused and counted: the count tells);
 #                     and a fourth stranger with the monitor's real
 #                     credentials cannot make a command writer at all
 #                     ("denied", exit 3).
@@ -26,7 +29,11 @@ set -uo pipefail
 BUILD=$1
 SRC=$2
 LAYER=${3:-secure}
-case "$LAYER" in secure) SEC=() ;; open) SEC=(--no-security) ;; *) echo "usage: $0 BUILD SRC [secure|open]"; exit 2 ;; esac
+case "$LAYER" in
+  secure) SEC=() BLIND=(--blind) ;;
+  open) SEC=(--no-security) BLIND=() ;;
+  *) echo "usage: $0 BUILD SRC [secure|open]"; exit 2 ;;
+esac
 OUT=$(mktemp -d)
 NS="" VH=""
 INTRUDERS=()
@@ -62,9 +69,9 @@ if [ "$LAYER" = secure ]; then
     { cat "$OUT/monitor.txt"; fail "a command writer with the monitor's credentials was not refused (exit $rc)"; }
   echo "monitor credentials: $(cat "$OUT/monitor.txt")"
 fi
-"$INTRUDER" --partition "$PART" --values roll --duration 60 >"$OUT/roll.txt" 2>&1 &
+"$INTRUDER" --partition "$PART" --values roll --duration 60 "${BLIND[@]}" >"$OUT/roll.txt" 2>&1 &
 INTRUDERS+=($!)
-"$INTRUDER" --partition '*' --values nan --duration 60 >"$OUT/nan.txt" 2>&1 &
+"$INTRUDER" --partition '*' --values nan --duration 60 "${BLIND[@]}" >"$OUT/nan.txt" 2>&1 &
 INTRUDERS+=($!)
 if [ "$(id -u)" -eq 0 ] && ip netns add "xvst$$" 2>/dev/null; then
   NS="xvst$$" VH="xvsh$$"
@@ -72,14 +79,21 @@ if [ "$(id -u)" -eq 0 ] && ip netns add "xvst$$" 2>/dev/null; then
   ip addr add 10.213.9.1/24 dev "$VH" && ip link set "$VH" up || fail "veth address"
   ip -n "$NS" addr add 10.213.9.2/24 dev "xvsf$$" && ip -n "$NS" link set "xvsf$$" up && ip -n "$NS" link set lo up ||
     fail "veth address in the namespace"
-  ip netns exec "$NS" "$INTRUDER" --partition "$PART" --values range --udp-only --peer 10.213.9.1 --duration 60 \
+  ip netns exec "$NS" "$INTRUDER" --partition "$PART" --values range --udp-only --peer 10.213.9.1 --duration 60 "${BLIND[@]}" \
     >"$OUT/range.txt" 2>&1 &
   INTRUDERS+=($!)
 else
   echo "NOTE: not root or no network namespaces: the stranger from another namespace is left out"
 fi
-# rt_sim starts once the server and every stranger read its frames.
-loop attacked "$PART" $((1 + ${#INTRUDERS[@]}))
+# rt_sim starts once the server and every stranger read its frames; with
+# security the strangers read none: the server alone, the strangers
+# writing all along.
+if [ "$LAYER" = secure ]; then
+  sleep 2
+  loop attacked "$PART" 1
+else
+  loop attacked "$PART" $((1 + ${#INTRUDERS[@]}))
+fi
 for p in "${INTRUDERS[@]}"; do kill -INT "$p" 2>/dev/null; done
 wait 2>/dev/null
 INTRUDERS=()
@@ -89,7 +103,11 @@ for s in roll nan range; do
   [ -f "$OUT/$s.txt" ] || continue
   n=$(written "$OUT/$s.txt")
   [ -n "$n" ] || { cat "$OUT/$s.txt"; fail "the $s stranger did not report"; }
-  [ "$n" -gt 100 ] || { cat "$OUT/$s.txt"; fail "the $s stranger answered only $n frames: it never really joined"; }
+  [ "$n" -gt 100 ] || { cat "$OUT/$s.txt"; fail "the $s stranger wrote only $n commands: it never really joined"; }
+  if [ "$LAYER" = secure ]; then
+    seen=$(sed -n 's/^frames \([0-9]*\) written [0-9]*$/\1/p' "$OUT/$s.txt")
+    [ "$seen" -eq 0 ] || fail "the $s stranger without credentials read $seen frames of a secure rig"
+  fi
   echo "stranger $s: $(cat "$OUT/$s.txt")"
   total=$((total + n))
 done

@@ -12,6 +12,10 @@
 // Its writer is RELIABLE, so that it matches a lockstep rig's reliable
 // command reader as well as a best-effort one. Prints "written N" at exit.
 //
+// With --blind it does not wait for frames (a stranger without credentials
+// gets none from a secure rig): it writes a command every 5 ms, answering
+// the last frame it saw if any (run id and seq), else run 0.
+//
 // With --write frames it is a stranger simulator instead: it publishes
 // sensor frames of its own at 200 Hz (run id 4242), for a server to answer
 // or not; it prints "frames 0 written N".
@@ -24,7 +28,7 @@
 // exits 3.
 //
 //   xvert_test_intruder --partition P [--values roll|nan|range] [--name N]
-//       [--write commands|frames] [--security-dir DIR --role R]
+//       [--write commands|frames] [--blind] [--security-dir DIR --role R]
 //       [--udp-only] [--peer IP] [--domain D] [--duration S]
 #include <atomic>
 #include <chrono>
@@ -68,7 +72,7 @@ int Usage(const char* why) {
 int main(int argc, char** argv) {
   std::string partition, values = "roll", name = "xvert_intruder", peer, write = "commands";
   xvert::dds::DdsConfig::Security security;
-  bool udp_only = false;
+  bool udp_only = false, blind = false;
   int domain = 0;
   double duration_s = 120.0;
   for (int i = 1; i < argc; ++i) {
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
     else if (a == "--duration") duration_s = std::stod(next());
     else if (a == "--udp-only") udp_only = true;
     else if (a == "--write") write = next();
+    else if (a == "--blind") blind = true;
     else if (a == "--security-dir") security.directory = next();
     else if (a == "--role") security.role = next();
     else return Usage(("unknown option " + a).c_str());
@@ -177,12 +182,18 @@ int main(int argc, char** argv) {
   xvert::msg::SensorFrame f;
   fdds::SampleInfo info;
   while (!g_stop.load() && std::chrono::steady_clock::now() < until) {
-    if (r->take_next_sample(&f, &info) != ReturnCode_t::RETCODE_OK) {
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-      continue;
+    if (blind) {
+      std::this_thread::sleep_for(std::chrono::microseconds(5000));
+      while (r->take_next_sample(&f, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) ++frames_seen;
+    } else {
+      if (r->take_next_sample(&f, &info) != ReturnCode_t::RETCODE_OK) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      if (!info.valid_data) continue;
+      ++frames_seen;
     }
-    if (!info.valid_data) continue;
-    ++frames_seen;
     xvert::msg::ActuatorCommand c;
     c.run_id(f.run_id());
     c.frame_seq(f.seq());
