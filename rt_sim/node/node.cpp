@@ -449,6 +449,18 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
                   o.dds.partition + "' within " + std::to_string(o.wait_timeout_s) + " s";
       return res;
     }
+    // Seen in discovery is not yet matched: with DDS Security the command
+    // writer pairs with our reader only after the crypto tokens are
+    // exchanged, and a command written before that is lost (a lockstep
+    // timeout, seconds after the handshake on a loaded host).
+    if (o.loop.mode != Mode::kSil && !o.responder) {
+      const auto left = std::chrono::duration_cast<milliseconds>(until - std::chrono::steady_clock::now());
+      if (!command_reader->WaitForMatch(1, std::max(left, milliseconds(0)))) {
+        res.error = "DDS: the " + std::string(dds::role::kServer) + " is there, but its command writer did not match " +
+                    "rt_sim's command reader within " + std::to_string(o.wait_timeout_s) + " s";
+        return res;
+      }
+    }
   }
 
   rt::RotatingFile truth_file;
