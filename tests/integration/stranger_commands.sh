@@ -63,7 +63,7 @@ rows=$(($(wc -l <"$OUT/alone/truth.csv") - 1))
 PART="it_stranger_$$"
 if [ "$LAYER" = secure ]; then
   SECDIR="${XVERT_SECURITY_DIR:-$SRC/build/security}"
-  "$INTRUDER" --partition "$PART" --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>&1
+  timeout 60 "$INTRUDER" --partition "$PART" --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>&1
   rc=$?
   [ "$rc" -eq 3 ] && grep -q '^denied: xvert_actuator_command$' "$OUT/monitor.txt" ||
     { cat "$OUT/monitor.txt"; fail "a command writer with the monitor's credentials was not refused (exit $rc)"; }

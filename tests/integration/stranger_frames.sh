@@ -54,7 +54,7 @@ run secure
   fail "the secure server took $taken frames of a stranger without credentials"
 
 part="it_strframes_monitor_$$"
-"$INTRUDER" --partition "$part" --write frames --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>"$OUT/monitor.err"
+timeout 60 "$INTRUDER" --partition "$part" --write frames --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>"$OUT/monitor.err"
 rc=$?
 [ "$rc" -eq 3 ] && grep -q '^denied: xvert_sensor_frame$' "$OUT/monitor.txt" ||
   { cat "$OUT/monitor.txt"; fail "a frame writer with the monitor's credentials was not refused (exit $rc)"; }

@@ -147,6 +147,9 @@ int main(int argc, char** argv) {
     fdds::DataWriter* fw = pub->create_datawriter(frames, wq);
     if (!fw) {
       std::printf("denied: %s\n", std::string(xvert::msg::topic::kSensorFrame).c_str());
+      std::fflush(stdout);
+      p->delete_contained_entities();
+      factory->delete_participant(p);
       return 3;
     }
     std::uint64_t written = 0;
@@ -171,6 +174,9 @@ int main(int argc, char** argv) {
   fdds::DataWriter* w = pub->create_datawriter(commands, wq);
   if (!w) {
     std::printf("denied: %s\n", std::string(xvert::msg::topic::kActuatorCommand).c_str());
+    std::fflush(stdout);
+    p->delete_contained_entities();
+    factory->delete_participant(p);
     return 3;
   }
   fdds::DataReader* r = sub->create_datareader(frames, rq);
