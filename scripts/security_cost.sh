@@ -32,10 +32,20 @@ for i in $(seq 1 "$ROUNDS"); do
   for s in on off; do
     args=()
     [ "$s" = off ] && args=(--no-security)
-    echo "[security_cost] round $i, security $s: ${DURATION} s of the HITL loop" >&2
-    bash "$ROOT/scripts/hitl_loop.sh" --build "$BUILD" --controller INDI --duration "$DURATION" \
-      --partition "seccost_${s}_${i}_$$" --out "$OUT/${s}_$i" --quiet "${args[@]}" >"$OUT/${s}_$i.txt" 2>&1 ||
-      { tail -20 "$OUT/${s}_$i.txt"; echo "security_cost: round $i with security $s failed" >&2; exit 1; }
+    # A run that fails (e.g. Fast DDS's shared-memory transport aborting on
+    # a lock timeout on an overloaded host, with or without security) is run
+    # once more, and the retry is said.
+    ok=0
+    for attempt in 1 2; do
+      echo "[security_cost] round $i, security $s: ${DURATION} s of the HITL loop (attempt $attempt)" >&2
+      if bash "$ROOT/scripts/hitl_loop.sh" --build "$BUILD" --controller INDI --duration "$DURATION" \
+        --partition "seccost_${s}_${i}_${attempt}_$$" --out "$OUT/${s}_$i" --quiet "${args[@]}" >"$OUT/${s}_$i.txt" 2>&1; then
+        ok=1; break
+      fi
+      echo "[security_cost] round $i with security $s failed:" >&2
+      grep -m 3 -E 'what\(\)|Aborted|FAIL|error' "$OUT/${s}_$i.txt" >&2
+    done
+    [ "$ok" -eq 1 ] || { tail -20 "$OUT/${s}_$i.txt"; echo "security_cost: round $i with security $s failed twice" >&2; exit 1; }
   done
 done
 /usr/bin/python3 - "$OUT" "$ROUNDS" <<'PY'

@@ -67,7 +67,7 @@ if [ "$LAYER" = secure ]; then
   rc=$?
   [ "$rc" -eq 3 ] && grep -q '^denied: xvert_actuator_command$' "$OUT/monitor.txt" ||
     { cat "$OUT/monitor.txt"; fail "a command writer with the monitor's credentials was not refused (exit $rc)"; }
-  echo "monitor credentials: $(cat "$OUT/monitor.txt")"
+  echo "monitor credentials: $(grep '^denied' "$OUT/monitor.txt")"
 fi
 "$INTRUDER" --partition "$PART" --values roll --duration 60 "${BLIND[@]}" >"$OUT/roll.txt" 2>&1 &
 INTRUDERS+=($!)

@@ -29,20 +29,21 @@ source "$SRC/tests/integration/rig_lib.sh"
 PORT=$((47000 + $$ % 500 * 2))
 rig_fc $((PORT + 1))
 
-# run NAME SERVER-OPTIONS...: the server for 6 s beside a 4 s stranger that
-# starts once the server is up; its report in $OUT/NAME.json.
+# run NAME SERVER-OPTIONS...: the server for 12 s beside an 8 s stranger
+# that starts once the server is up (discovery takes seconds on a loaded
+# host); its report in $OUT/NAME.json.
 run() {
   local name=$1
   shift
   local part="it_strframes_${name}_$$"
-  rig_server "$PORT" "$part" --duration 7 --report-json "$OUT/$name.json" "$@"
+  rig_server "$PORT" "$part" --duration 12 --report-json "$OUT/$name.json" "$@"
   local server=$SERVER
   sleep 1.5
-  "$INTRUDER" --partition "$part" --write frames --duration 4 >"$OUT/$name.txt" 2>"$OUT/$name.err"
+  "$INTRUDER" --partition "$part" --write frames --duration 8 >"$OUT/$name.txt" 2>"$OUT/$name.err"
   wait "$server"
   [ -s "$OUT/$name.json" ] || { cat "$OUT/hil_server.err"; fail "$name: the server wrote no report"; }
   n=$(sed -n 's/^frames 0 written \([0-9]*\)$/\1/p' "$OUT/$name.txt")
-  [ -n "$n" ] && [ "$n" -gt 500 ] || { cat "$OUT/$name.txt"; fail "$name: the stranger wrote ${n:-no} frames"; }
+  [ -n "$n" ] && [ "$n" -gt 800 ] || { cat "$OUT/$name.txt"; fail "$name: the stranger wrote ${n:-no} frames"; }
   taken=$(field "$OUT/$name.json" '["frames_taken"]')
   sent=$(field "$OUT/$name.json" '["frames_sent"]')
   published=$(field "$OUT/$name.json" '["commands_published"]')
@@ -58,7 +59,7 @@ timeout 60 "$INTRUDER" --partition "$part" --write frames --duration 1 --securit
 rc=$?
 [ "$rc" -eq 3 ] && grep -q '^denied: xvert_sensor_frame$' "$OUT/monitor.txt" ||
   { cat "$OUT/monitor.txt"; fail "a frame writer with the monitor's credentials was not refused (exit $rc)"; }
-echo "monitor credentials: $(cat "$OUT/monitor.txt")"
+echo "monitor credentials: $(grep '^denied' "$OUT/monitor.txt")"
 
 run open --no-security
 [ "$taken" -gt 100 ] && [ "$sent" -gt 100 ] ||
