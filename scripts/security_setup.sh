@@ -79,13 +79,15 @@ done
 # access control, payload encrypted, submessages signed. The 200 Hz frames
 # and ground truth, the telemetry and the statistics: write access control
 # (only the role whose permissions say so publishes them), not encrypted,
-# readable by every authenticated role. Fast DDS, as the DDS Security
-# specification says, matches no unauthenticated participant on a topic
-# with read or write access control, in either direction: a lab that wants
-# a reader without credentials on some of them (Cyclone DDS, which has no
-# security plugins here) lists those topics in XVERT_SECURITY_OPEN_TOPICS,
-# which leaves them with no access control at all: anyone may then read
-# and write them, so never the frames or the commands, which the loop acts on.
+# readable by every authenticated role. The DDS Security specification
+# matches no unauthenticated participant on a topic with read or write
+# access control, in either direction: a lab that wants a reader without
+# credentials on some of them (Cyclone DDS, which has no security plugins
+# here) lists those topics in XVERT_SECURITY_OPEN_TOPICS, which leaves them
+# with no access control at all: anyone may then read and write them, so
+# never the frames or the commands, which the loop acts on. (Only a Fast
+# DDS that honours allow_unauthenticated_participants, 2.10 on, serves
+# them; Debian's 2.9.1 talks to no unauthenticated participant at all.)
 OPEN_TOPICS="${XVERT_SECURITY_OPEN_TOPICS:-}"
 for t in $OPEN_TOPICS; do
   case "$t" in

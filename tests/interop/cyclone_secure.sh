@@ -1,20 +1,18 @@
 #!/usr/bin/env bash
-# Cyclone DDS's read-only path into a rig with DDS Security on
-# (hil_server/README.md, "DDS Security"). Cyclone 0.10 from Debian has no
-# security plugins, so it is an unauthenticated participant: the rig's
-# governance allows those (allow_unauthenticated_participants) on the topics
-# without access control only. The lab lists such topics when it makes its
-# files (XVERT_SECURITY_OPEN_TOPICS of scripts/security_setup.sh); here the
-# ground truth and the loop statistics, in a security directory of the
-# test's own. rt_sim (security on, --responder: frames, commands, ground
-# truth and statistics all on the wire) flies 5 s; the Cyclone reader must
-# get
-#   - the ground truth: at least 99 % of the states published, seq rising;
-#   - the final LoopStats (its steps equal the run's);
-#   - not one frame (write access control) and not one command (access
-#     control and encryption).
-# And, the same topics with the rig's default files (nothing open), the
-# Cyclone reader gets nothing at all.
+# What a reader without credentials gets from a rig with DDS Security on
+# (hil_server/README.md, "DDS Security"): Cyclone DDS 0.10 from Debian has
+# no security plugins, so it is an unauthenticated participant.
+#   1. the rig's default files: Cyclone gets nothing at all;
+#   2. files with the ground truth and the loop statistics left without
+#      access control (XVERT_SECURITY_OPEN_TOPICS of
+#      scripts/security_setup.sh): never a frame or a command; the states
+#      and statistics only where Fast DDS honours
+#      allow_unauthenticated_participants (Fast DDS 2.10 on; Debian's 2.9.1
+#      does not, and then nothing arrives either: said, not failed);
+#   3. the control, so that 1 could fail: the same reader and rig with
+#      --no-security receive the frames.
+# So Cyclone's read path into this rig is a rig run with --no-security
+# (interop.cyclone_reads_fast_dds).
 set -uo pipefail
 BUILD=$1
 SRC=$2
@@ -63,18 +61,23 @@ fly() {
   local r=$!
   PIDS+=("$r")
   sleep 0.5
-  # The reader of the open topics is not a frame reader: rt_sim waits for
-  # none, only for its own responder.
+  # rt_sim waits for no reader (with security Cyclone matches none), only
+  # for its own responder; the reader outlasts the flight.
   "$BUILD/rt_sim/xvert_rt_sim" --mode hitl --responder --controller INDI --duration 5 --domain "$DOMAIN" \
-    --partition "$part" --peer 127.0.0.1 --security-dir "$2" --no-realtime --report-json "$OUT/$1.json" \
+    --partition "$part" --peer 127.0.0.1 $([ -n "$2" ] && echo "--security-dir $2" || echo --no-security) \
+    --no-realtime --report-json "$OUT/$1.json" \
     >"$OUT/$1_rt.txt" 2>"$OUT/$1_rt.err" || { cat "$OUT/$1_rt.err"; fail "$1: xvert_rt_sim failed"; }
   wait "$r"
   READER_RC=$?
   PIDS=()
 }
 
+fly strict "$OUT/strict"
+[ "$READER_RC" -eq 1 ] && [ ! -s "$OUT/strict.csv" ] ||
+  fail "with the default files Cyclone read $(wc -l <"$OUT/strict.csv") samples (exit $READER_RC)"
+echo "1. the rig's default files: nothing reaches Cyclone"
+
 fly open "$OUT/sec"
-[ "$READER_RC" -eq 0 ] || { cat "$OUT/open.err"; fail "the Cyclone reader received nothing of the open topics (exit $READER_RC)"; }
 /usr/bin/python3 - "$OUT" <<'PY' || exit 1
 import json, sys
 out = sys.argv[1]
@@ -84,21 +87,20 @@ for line in open(f"{out}/open.csv"):
     f = line.strip().split(",")
     rows[f[0]].append(f)
 F, C, S, L = rows["F"], rows["C"], rows["S"], rows["L"]
-problems = []
-if F: problems.append(f"{len(F)} frames reached the reader without credentials")
-if C: problems.append(f"{len(C)} commands reached the reader without credentials")
-if len(S) < 0.99 * r["states_published"]: problems.append(f"{len(S)} states of {r['states_published']}")
-seqs = [int(s[2]) for s in S]
-if any(b <= a for a, b in zip(seqs, seqs[1:])): problems.append("state seq not increasing")
-if not L: problems.append("no LoopStats")
-print(f"Cyclone without credentials, open topics: {len(S)} states of {r['states_published']}, {len(L)} LoopStats, "
-      f"{len(F)} frames, {len(C)} commands")
-if problems:
-    print("FAIL: " + "; ".join(problems)); sys.exit(1)
+if F or C:
+    print(f"FAIL: {len(F)} frames and {len(C)} commands reached a reader without credentials"); sys.exit(1)
+if S or L:
+    if len(S) < 0.99 * r["states_published"] or not L:
+        print(f"FAIL: the open topics came only in part: {len(S)} states of {r['states_published']}, {len(L)} LoopStats")
+        sys.exit(1)
+    print(f"2. open topics: {len(S)} states of {r['states_published']} and {len(L)} LoopStats, no frame, no command")
+else:
+    print("2. open topics: nothing reaches Cyclone either (NOTE: this Fast DDS does not honour "
+          "allow_unauthenticated_participants; no frame, no command)")
 PY
 
-fly strict "$OUT/strict"
-[ "$READER_RC" -eq 1 ] && [ ! -s "$OUT/strict.csv" ] ||
-  fail "with the default files (nothing open) Cyclone read $(wc -l <"$OUT/strict.csv") samples (exit $READER_RC)"
-echo "with the default files: nothing reaches Cyclone"
-echo "PASS: Cyclone reads the open topics of a secure rig, and nothing else"
+fly control ""
+[ "$READER_RC" -eq 0 ] && grep -q '^F,' "$OUT/control.csv" ||
+  { cat "$OUT/control.err"; fail "control: without security Cyclone received no frame (exit $READER_RC)"; }
+echo "3. control, --no-security: Cyclone received $(grep -c '^F,' "$OUT/control.csv") frames"
+echo "PASS: a reader without credentials gets no frame and no command from a secure rig"
