@@ -101,7 +101,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--truth-keep", truth_keep, "rotated ground-truth CSVs kept")->check(CLI::Range(0, 1000));
   app.add_option("--linger-s", linger_s,
-                 "after the loop, keep counting commands this long (default: 0.5 s with --soak, else 0)");
+                 "after the loop, keep counting commands this long (default: 0.5 s with --soak, 0.3 s with DDS "
+                 "Security, else 0)");
   std::string apply_name, compute_spec, virtual_delay_spec;
   std::uint64_t delay_seed = 7, compute_seed = 11;
   app.add_option("--apply", apply_name,
@@ -220,6 +221,10 @@ int main(int argc, char** argv) {
   }
   o.dds.participant_name = std::string(xvert::dds::role::kSimulator);
   o.wait_timeout_s = wait_timeout_s > 0.0 ? wait_timeout_s : (o.dds.security.enabled ? 60.0 : 10.0);
+  // With DDS Security a reader a few frames behind lost the last of them
+  // when rt_sim deleted its participant at once (up to 18 of 1000 here, on
+  // a loaded host; none without security): stay 0.3 s.
+  if (linger_s < 0.0 && !soak && o.dds.security.enabled) o.linger_s = 0.3;
   o.responder = responder;
   o.responder_fc = s.fc;
   o.publisher_cpu = rig.dds_cpu;

@@ -85,7 +85,9 @@ SRC=$2
 cp "$SIM" "$OUT/xvert_rt_sim"
 cp -r "$SRC/config" "$OUT/config"
 chmod -R a+rX "$OUT"
-setpriv --reuid=65534 --regid=65534 --clear-groups "$OUT/xvert_rt_sim" --mode sil --duration 1 \
+# Without DDS Security: the rig's private keys are root's alone (mode 600),
+# as they should be, and this part is about what the system refuses.
+setpriv --reuid=65534 --regid=65534 --clear-groups "$OUT/xvert_rt_sim" --mode sil --duration 1 --no-security \
   --partition "it_nobody_$$" --rig "$OUT/config/rig.yaml" --vehicle "$OUT/config/xvert.yaml" \
   --gains "$OUT/config/gains/sim.yaml" --maneuver "$OUT/config/maneuver_benchmark.yaml" \
   --quiet --report-json "$OUT/nobody.json" >"$OUT/nobody.txt" 2>"$OUT/nobody.err"

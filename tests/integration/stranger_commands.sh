@@ -104,7 +104,9 @@ for s in roll nan range; do
   n=$(written "$OUT/$s.txt")
   [ -n "$n" ] || { cat "$OUT/$s.txt"; fail "the $s stranger did not report"; }
   [ "$n" -gt 100 ] || { cat "$OUT/$s.txt"; fail "the $s stranger wrote only $n commands: it never really joined"; }
-  if [ "$LAYER" = secure ]; then
+  # (The stranger in partition '*' is left out: it also sees the frames of
+  # any other rig on the domain that runs without security.)
+  if [ "$LAYER" = secure ] && [ "$s" != nan ]; then
     seen=$(sed -n 's/^frames \([0-9]*\) written [0-9]*$/\1/p' "$OUT/$s.txt")
     [ "$seen" -eq 0 ] || fail "the $s stranger without credentials read $seen frames of a secure rig"
   fi
