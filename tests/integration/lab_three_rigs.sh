@@ -77,6 +77,11 @@ case "$MODE" in
       echo "FAIL: the namespace has a route to the DDS multicast group"; exit 1
     fi
     RUN=(ip netns exec "$NS")
+    # Without DDS Security: with Fast DDS 2.9's Discovery Server the rigs'
+    # frames matched, but the encrypted command topic never did (its
+    # crypto tokens travel between the clients, 60 s and no match, three
+    # rigs of three): hil_server/README.md, "DDS Security".
+    DDS_FLAGS+=(--no-security)
     DS_PORT=$((11811 + $$ % 1000))
     export ROS_DISCOVERY_SERVER="127.0.0.1:$DS_PORT"
     ;;
