@@ -460,6 +460,11 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
                     "rt_sim's command reader within " + std::to_string(o.wait_timeout_s) + " s";
         return res;
       }
+      // Our reader matches once it has the writer's crypto tokens, the
+      // server's writer once it has ours: the two sides pair separately,
+      // and a command written before the writer's side has paired is lost
+      // (seen: a lockstep timeout at frame 0). A second for the other side.
+      if (o.dds.security.enabled) std::this_thread::sleep_for(milliseconds(1000));
     }
   }
 
