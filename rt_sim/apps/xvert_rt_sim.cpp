@@ -69,6 +69,12 @@ int main(int argc, char** argv) {
   app.add_option("--partition", partition, "override the rig's DDS partition");
   app.add_option("--rig-name", rig_name, "override the rig's name (announced in DDS discovery; a lab's monitor shows it)");
   app.add_flag("--no-shm", no_shm, "UDPv4 only (no shared-memory transport)");
+  bool no_security = false;
+  std::string security_dir;
+  app.add_flag("--no-security", no_security,
+               "no DDS Security: no credentials, reads only the topics open to anyone (interop, benchmarks)");
+  app.add_option("--security-dir", security_dir,
+                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
   app.add_option("--peer", peers, "unicast discovery peer (repeatable)");
   app.add_flag("--no-noise", no_noise, "noise-free sensors");
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO and mlockall (the report says so)");
@@ -76,7 +82,13 @@ int main(int argc, char** argv) {
   app.add_option("--truth-csv", truth_csv, "write the ground truth of every step to this CSV");
   app.add_option("--report-json", report_json, "write the final report as JSON here");
   app.add_flag("--quiet", quiet, "no progress lines");
-  app.add_option("--wait-readers", wait_readers, "wait (10 s at most) for this many frame readers before starting");
+  app.add_option("--wait-readers", wait_readers,
+                 "wait (--wait-timeout at most) for this many frame readers before starting");
+  double wait_timeout_s = -1.0;
+  app.add_option("--wait-timeout", wait_timeout_s,
+                 "how long --wait-readers waits [s] (default 10; 60 with DDS Security: every match waits for an "
+                 "authentication handshake, seconds on a loaded host)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--lockstep-timeout-ms", lockstep_timeout_ms, "override the rig's lockstep timeout");
   bool soak = false;
   double summary_every_s = 0.0, truth_max_mb = 0.0, linger_s = -1.0;
@@ -92,7 +104,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--truth-keep", truth_keep, "rotated ground-truth CSVs kept")->check(CLI::Range(0, 1000));
   app.add_option("--linger-s", linger_s,
-                 "after the loop, keep counting commands this long (default: 0.5 s with --soak, else 0)");
+                 "after the loop, keep counting commands this long (default: 0.5 s with --soak, 0.3 s with DDS "
+                 "Security, else 0)");
   std::string apply_name, compute_spec, virtual_delay_spec;
   std::uint64_t delay_seed = 7, compute_seed = 11;
   app.add_option("--apply", apply_name,
@@ -204,7 +217,10 @@ int main(int argc, char** argv) {
   // below when it is not a plain name).
   const xvert::rig::DdsOverrides flags{
       .domain_id = domain, .partition = partition, .qos_file = {}, .no_shm = no_shm, .initial_peers = peers,
-      .rig_name = rig_name};
+      .rig_name = rig_name, .no_security = no_security, .security_dir = security_dir,
+      // With --responder its own participant also writes the commands: an
+      // identity of its own, whose permissions say so (the simulator's do not).
+      .security_role = responder ? "responder" : "simulator"};
   xvert::rig::ApplyRigDds(rig, flags, &o.dds);
   if (app.count("--partition") > 0) o.dds.partition = partition;
   if (const std::string why = xvert::dds::PartitionError(o.dds.partition); !why.empty()) {
@@ -213,6 +229,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.dds.participant_name = std::string(xvert::dds::role::kSimulator);
+  o.wait_timeout_s = wait_timeout_s > 0.0 ? wait_timeout_s : (o.dds.security.enabled ? 60.0 : 10.0);
+  // With DDS Security a reader a few frames behind lost the last of them
+  // when rt_sim deleted its participant at once (up to 18 of 1000 here, on
+  // a loaded host; none without security): stay 0.3 s.
+  if (linger_s < 0.0 && !soak && o.dds.security.enabled) o.linger_s = 0.3;
   o.responder = responder;
   o.responder_fc = s.fc;
   o.publisher_cpu = rig.dds_cpu;

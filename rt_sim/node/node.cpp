@@ -429,8 +429,11 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
     }
     // The loop must not start before the command path exists, or lockstep
     // would count the discovery time as timeouts.
-    if (!frame_writer->WaitForMatch(1, milliseconds(5000)) || !command_reader->WaitForMatch(1, milliseconds(5000))) {
-      res.error = "DDS: the in-process responder did not match within 5 s";
+    // With DDS Security even the participant's own endpoints exchange
+    // crypto tokens before they match: slower on a loaded host.
+    const milliseconds own(o.dds.security.enabled ? 30000 : 5000);
+    if (!frame_writer->WaitForMatch(1, own) || !command_reader->WaitForMatch(1, own)) {
+      res.error = "DDS: the in-process responder did not match within " + std::to_string(own.count() / 1000) + " s";
       return res;
     }
   }
@@ -452,6 +455,23 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
                   std::string(dds::role::kServer) + " reading frames and writing commands in partition '" +
                   o.dds.partition + "' within " + std::to_string(o.wait_timeout_s) + " s";
       return res;
+    }
+    // Seen in discovery is not yet matched: with DDS Security the command
+    // writer pairs with our reader only after the crypto tokens are
+    // exchanged, and a command written before that is lost (a lockstep
+    // timeout, seconds after the handshake on a loaded host).
+    if (o.loop.mode != Mode::kSil && !o.responder) {
+      const auto left = std::chrono::duration_cast<milliseconds>(until - std::chrono::steady_clock::now());
+      if (!command_reader->WaitForMatch(1, std::max(left, milliseconds(0)))) {
+        res.error = "DDS: the " + std::string(dds::role::kServer) + " is there, but its command writer did not match " +
+                    "rt_sim's command reader within " + std::to_string(o.wait_timeout_s) + " s";
+        return res;
+      }
+      // Our reader matches once it has the writer's crypto tokens, the
+      // server's writer once it has ours: the two sides pair separately,
+      // and a command written before the writer's side has paired is lost
+      // (seen: a lockstep timeout at frame 0). A second for the other side.
+      if (o.dds.security.enabled) std::this_thread::sleep_for(milliseconds(1000));
     }
   }
 

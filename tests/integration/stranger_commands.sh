@@ -10,9 +10,30 @@
 #   2. in partition '*' (NaN), which matches every partition
 #   3. from another network namespace over UDP only (out of range; root)
 # Each stranger's written count bounds what rt_sim reports it refused.
+#
+# Two layers, one run each (the third argument):
+#   secure (default)  the rig's DDS Security (hil_server/README.md, "DDS
+#                     Security"): the strangers have no credentials, so they
+#                     get no frames either; they write commands blind, every
+#                     5 ms. The command topic is access-controlled and
+#                     encrypted, so their command writers are not even
+#                     matched: rt_sim receives only the server's commands
+#                     and refuses none (a command of theirs that reached it
+#                     would be refused and counted: the count tells);
+#                     and a fourth stranger with the monitor's real
+#                     credentials cannot make a command writer at all
+#                     ("denied", exit 3).
+#   open              --no-security: the strangers' commands reach rt_sim
+#                     and its command gate refuses each one (foreign_writer).
 set -uo pipefail
 BUILD=$1
 SRC=$2
+LAYER=${3:-secure}
+case "$LAYER" in
+  secure) SEC=() BLIND=(--blind) ;;
+  open) SEC=(--no-security) BLIND=() ;;
+  *) echo "usage: $0 BUILD SRC [secure|open]"; exit 2 ;;
+esac
 OUT=$(mktemp -d)
 NS="" VH=""
 INTRUDERS=()
@@ -30,7 +51,7 @@ source "$SRC/tests/integration/rig_lib.sh"
 
 loop() {  # out-dir partition frame-readers
   bash "$SRC/scripts/hitl_loop.sh" --build "$BUILD" --mode lockstep --controller INDI --duration 8 --seed 3 \
-    --partition "$2" --wait-readers "$3" --out "$OUT/$1" --quiet >"$OUT/$1.txt" 2>&1 ||
+    --partition "$2" --wait-readers "$3" --out "$OUT/$1" --quiet "${SEC[@]}" >"$OUT/$1.txt" 2>&1 ||
     { cat "$OUT/$1.txt"; fail "the $1 loop failed"; }
 }
 written() { sed -n 's/^frames \([0-9]*\) written \([0-9]*\)$/\2/p' "$1"; }
@@ -40,9 +61,17 @@ rows=$(($(wc -l <"$OUT/alone/truth.csv") - 1))
 [ "$rows" -eq 1600 ] || fail "expected 1600 steps of ground truth alone, got $rows"
 
 PART="it_stranger_$$"
-"$INTRUDER" --partition "$PART" --values roll --duration 60 >"$OUT/roll.txt" 2>&1 &
+if [ "$LAYER" = secure ]; then
+  SECDIR="${XVERT_SECURITY_DIR:-$SRC/build/security}"
+  timeout 60 "$INTRUDER" --partition "$PART" --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>&1
+  rc=$?
+  [ "$rc" -eq 3 ] && grep -q '^denied: xvert_actuator_command$' "$OUT/monitor.txt" ||
+    { cat "$OUT/monitor.txt"; fail "a command writer with the monitor's credentials was not refused (exit $rc)"; }
+  echo "monitor credentials: $(grep '^denied' "$OUT/monitor.txt")"
+fi
+"$INTRUDER" --partition "$PART" --values roll --duration 60 "${BLIND[@]}" >"$OUT/roll.txt" 2>&1 &
 INTRUDERS+=($!)
-"$INTRUDER" --partition '*' --values nan --duration 60 >"$OUT/nan.txt" 2>&1 &
+"$INTRUDER" --partition '*' --values nan --duration 60 "${BLIND[@]}" >"$OUT/nan.txt" 2>&1 &
 INTRUDERS+=($!)
 if [ "$(id -u)" -eq 0 ] && ip netns add "xvst$$" 2>/dev/null; then
   NS="xvst$$" VH="xvsh$$"
@@ -50,14 +79,21 @@ if [ "$(id -u)" -eq 0 ] && ip netns add "xvst$$" 2>/dev/null; then
   ip addr add 10.213.9.1/24 dev "$VH" && ip link set "$VH" up || fail "veth address"
   ip -n "$NS" addr add 10.213.9.2/24 dev "xvsf$$" && ip -n "$NS" link set "xvsf$$" up && ip -n "$NS" link set lo up ||
     fail "veth address in the namespace"
-  ip netns exec "$NS" "$INTRUDER" --partition "$PART" --values range --udp-only --peer 10.213.9.1 --duration 60 \
+  ip netns exec "$NS" "$INTRUDER" --partition "$PART" --values range --udp-only --peer 10.213.9.1 --duration 60 "${BLIND[@]}" \
     >"$OUT/range.txt" 2>&1 &
   INTRUDERS+=($!)
 else
   echo "NOTE: not root or no network namespaces: the stranger from another namespace is left out"
 fi
-# rt_sim starts once the server and every stranger read its frames.
-loop attacked "$PART" $((1 + ${#INTRUDERS[@]}))
+# rt_sim starts once the server and every stranger read its frames; with
+# security the strangers read none: the server alone, the strangers
+# writing all along.
+if [ "$LAYER" = secure ]; then
+  sleep 2
+  loop attacked "$PART" 1
+else
+  loop attacked "$PART" $((1 + ${#INTRUDERS[@]}))
+fi
 for p in "${INTRUDERS[@]}"; do kill -INT "$p" 2>/dev/null; done
 wait 2>/dev/null
 INTRUDERS=()
@@ -67,7 +103,13 @@ for s in roll nan range; do
   [ -f "$OUT/$s.txt" ] || continue
   n=$(written "$OUT/$s.txt")
   [ -n "$n" ] || { cat "$OUT/$s.txt"; fail "the $s stranger did not report"; }
-  [ "$n" -gt 100 ] || { cat "$OUT/$s.txt"; fail "the $s stranger answered only $n frames: it never really joined"; }
+  [ "$n" -gt 100 ] || { cat "$OUT/$s.txt"; fail "the $s stranger wrote only $n commands: it never really joined"; }
+  # (The stranger in partition '*' is left out: it also sees the frames of
+  # any other rig on the domain that runs without security.)
+  if [ "$LAYER" = secure ] && [ "$s" != nan ]; then
+    seen=$(sed -n 's/^frames \([0-9]*\) written [0-9]*$/\1/p' "$OUT/$s.txt")
+    [ "$seen" -eq 0 ] || fail "the $s stranger without credentials read $seen frames of a secure rig"
+  fi
   echo "stranger $s: $(cat "$OUT/$s.txt")"
   total=$((total + n))
 done
@@ -87,7 +129,13 @@ grep 'commands refused' "$OUT/attacked/rt_sim.txt"
 # arrive after the loop ended), so the strangers' written count only bounds
 # the refusals from above.
 [ $((received - refused)) -eq "$rows" ] || fail "received $received - refused $refused != the server's $rows answers"
-[ "$refused" -gt 0 ] && [ "$refused" -le "$total" ] || fail "refused $refused of the strangers' $total"
+if [ "$LAYER" = secure ]; then
+  # Not matched: not one of the strangers' commands came to the loop.
+  [ "$refused" -eq 0 ] && [ "$received" -eq "$rows" ] ||
+    fail "with security, $refused strangers' commands reached rt_sim (received $received for $rows frames)"
+else
+  [ "$refused" -gt 0 ] && [ "$refused" -le "$total" ] || fail "refused $refused of the strangers' $total"
+fi
 cmp -s "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" ||
   { first=$(cmp "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" | sed -n 's/.* line \([0-9]*\)$/\1/p')
     echo "first difference at line $first of truth.csv (header, then one row per step):"
@@ -96,4 +144,4 @@ cmp -s "$OUT/alone/truth.csv" "$OUT/attacked/truth.csv" ||
     grep -E 'writer|lockstep|refused' "$OUT/attacked/rt_sim.txt" | head -5
     fail "the strangers changed the flight"; }
 grep -qi nan "$OUT/attacked/truth.csv" && fail "NaN in the ground truth"
-echo "PASS: $rows steps bit-identical with and without the strangers; $refused of their $total commands refused"
+echo "PASS ($LAYER): $rows steps bit-identical with and without the strangers; of their $total commands $refused reached rt_sim and were refused"
