@@ -42,6 +42,7 @@
 #   scripts/hil_latency_bench.sh [seconds=30] [rounds=3]
 #     seconds: of each kind in total (each round runs seconds/rounds of each)
 #   Environment: SERVER_FIFO (70) and FC_FIFO (60), 0 for SCHED_OTHER;
+#   NO_SECURITY=1 runs the loop without DDS Security (default: the rig's);
 #   XVERT_BENCH_NO_SETUP=1 skips scripts/setup.sh (binaries already built).
 # Exit status 0; 1 if a component failed; 2 on bad usage.
 set -uo pipefail
@@ -62,6 +63,8 @@ cleanup() {
 }
 trap cleanup EXIT
 GAINS="$ROOT/config/gains/hitl.yaml"
+SECURITY_ARGS=()
+[ "${NO_SECURITY:-0}" = 1 ] && SECURITY_ARGS=(--no-security)
 SERVER_FIFO=${SERVER_FIFO:-70}
 FC_FIFO=${FC_FIFO:-60}
 # The rig's CPU for the server's (DDS) threads: the bare client goes there too.
@@ -106,7 +109,7 @@ run_bare() {  # ROUND
 run_loop() {  # ROUND
   local r=$1 dir="$OUT/loop_$r" pid="" t1 c1 t2 c2 rows
   bash "$ROOT/scripts/hitl_loop.sh" --controller INDI --gains "$GAINS" --fc-cpu "$FC_CPU" --fc-fifo "$FC_FIFO" \
-    --server-fifo "$SERVER_FIFO" --duration "$PER" --quiet \
+    --server-fifo "$SERVER_FIFO" --duration "$PER" --quiet "${SECURITY_ARGS[@]}" \
     --build "$BUILD" \
     --out "$dir" >"$OUT/loop_$r.txt" 2>&1 &
   local lpid=$!
@@ -130,6 +133,7 @@ for r in $(seq "$ROUNDS"); do
   if [ $((r % 2)) -eq 1 ]; then run_bare "$r"; run_loop "$r"; else run_loop "$r"; run_bare "$r"; fi
 done
 
+echo "DDS Security in the loop: $([ ${#SECURITY_ARGS[@]} -gt 0 ] && echo "off (NO_SECURITY=1)" || echo "as the rig says (config/rig.yaml security.enabled)")"
 /usr/bin/python3 - "$OUT" "$ROUNDS" "$PER" "$CPU" "$PMQOS" "$FC_CPU" "$SERVER_FIFO" "$FC_FIFO" <<'PY'
 import csv, json, math, os, sys
 out, rounds, per, cpu, pmqos, fc_cpu = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5], sys.argv[6]
