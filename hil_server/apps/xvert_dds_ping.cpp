@@ -34,6 +34,7 @@
 
 #include "xvert/dds/participant.hpp"
 #include "xvert/rig/rig_config.hpp"
+#include "xvert/rig/security_flags.hpp"
 #include "xvert/msg/topics.hpp"
 
 namespace {
@@ -94,9 +95,7 @@ int main(int argc, char** argv) {
   bool no_security = false;
   std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
   app.add_option("--rig", rig_path, "the rig file, for its DDS Security settings only");
-  app.add_flag("--no-security", no_security, "no DDS Security: no credentials (only a rig without security answers)");
-  app.add_option("--security-dir", security_dir,
-                 "DDS Security files (default: $XVERT_SECURITY_DIR, else the rig's)");
+  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
   app.add_option("--peer", peers, "unicast discovery peer, ip or ip:port (repeatable)");
   app.add_option("--rate", rate_hz, "frames per second")->check(CLI::Range(0.1, 100000.0));
   app.add_option("--duration", duration_s, "seconds of frames (rate * duration frames)")->check(CLI::PositiveNumber);

@@ -62,6 +62,7 @@
 #include "xvert/hil/monitor.hpp"
 #include "xvert/msg/topics.hpp"
 #include "xvert/rig/rig_config.hpp"
+#include "xvert/rig/security_flags.hpp"
 #include "xvert/rt/run_metadata.hpp"  // JsonQuote
 #include "xvert/rt/stop_signal.hpp"
 
@@ -215,10 +216,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS (no shared memory, no data sharing)");
   bool no_security = false;
   std::string security_dir;
-  app.add_flag("--no-security", no_security,
-               "no DDS Security: no credentials, reads only the topics open to anyone (all but the commands)");
-  app.add_option("--security-dir", security_dir,
-                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
+  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
   app.add_option("--peer", peers, "DDS unicast discovery peer, ip or ip:port (repeatable)");
   try {
     app.parse(argc, argv);

@@ -10,6 +10,7 @@
 
 #include "xvert/hil/server.hpp"
 #include "xvert/rig/rig_config.hpp"
+#include "xvert/rig/security_flags.hpp"
 #include "xvert/rt/stop_signal.hpp"
 #include "xvert/sim/config_io.hpp"
 #include "xvert/sim/trim.hpp"
@@ -52,10 +53,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS");
   bool no_security = false;
   std::string security_dir;
-  app.add_flag("--no-security", no_security,
-               "no DDS Security: no credentials, reads only the topics open to anyone (interop, benchmarks)");
-  app.add_option("--security-dir", security_dir,
-                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
+  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
   app.add_option("--peer", peers, "DDS unicast discovery peer (repeatable)");
   app.add_option("--cpu", cpu, "pin the server's threads (default: the rig's dds_cpu)");
   int fifo = 0;

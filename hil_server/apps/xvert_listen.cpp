@@ -40,6 +40,7 @@
 
 #include "xvert/dds/participant.hpp"
 #include "xvert/rig/rig_config.hpp"
+#include "xvert/rig/security_flags.hpp"
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/stop_signal_watcher.hpp"
@@ -294,9 +295,7 @@ int main(int argc, char** argv) {
   bool no_security = false;
   std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
   app.add_option("--rig", rig_path, "the rig file, for its DDS Security settings only");
-  app.add_flag("--no-security", no_security, "no DDS Security: no credentials (only a rig without security answers)");
-  app.add_option("--security-dir", security_dir,
-                 "DDS Security files (default: $XVERT_SECURITY_DIR, else the rig's)");
+  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
   app.add_option("--peer", peers, "unicast discovery peer, ip or ip:port (repeatable)");
   app.add_option("--duration", o.duration_s, "how long to listen [s]")->check(CLI::PositiveNumber);
   app.add_option("--expect-count", expect, "exit 1 if the count is off by > 1 % or a sequence number is missing")

@@ -22,6 +22,7 @@
 
 #include "node.hpp"
 #include "xvert/rig/rig_config.hpp"
+#include "xvert/rig/security_flags.hpp"
 #include "xvert/rt/stop_signal.hpp"
 #include "xvert/sim/experiment.hpp"
 
@@ -71,10 +72,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shm", no_shm, "UDPv4 only (no shared-memory transport)");
   bool no_security = false;
   std::string security_dir;
-  app.add_flag("--no-security", no_security,
-               "no DDS Security: no credentials, reads only the topics open to anyone (interop, benchmarks)");
-  app.add_option("--security-dir", security_dir,
-                 "DDS Security files (CA, identities, permissions; default: $XVERT_SECURITY_DIR, else the rig's)");
+  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
   app.add_option("--peer", peers, "unicast discovery peer (repeatable)");
   app.add_flag("--no-noise", no_noise, "noise-free sensors");
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO and mlockall (the report says so)");
