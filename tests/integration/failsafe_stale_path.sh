@@ -81,7 +81,28 @@ grep -q 'command path back' "$OUT/rt_sim.err" || fail "no live message when the 
 joined=$(field "$OUT/server2.json" '["joined_at_seq"]')
 missed2=$(field "$OUT/server2.json" '["frames_missed"]')
 echo "restarted server: joined at frame $joined, missed $missed2"
-[ "$joined" -ge 2000 ] || fail "the restarted server should have joined at about frame 2600, not $joined"
+# The kill made the second stale episode; the new server started 3 s after
+# it (less a tenth for timing), on rt_sim's clock of 200 frames a second
+# (rt_sim's t = 0 comes after its readers matched, which with DDS Security
+# takes a handshake: the script's own clock would not do).
+# The kill's episode: the STALE line before the first "back" line whose
+# longest episode so far covers the 3 s restart.
+kill_t=$(/usr/bin/python3 - "$OUT/rt_sim.err" <<'PY'
+import re, sys
+start = None
+for line in open(sys.argv[1]):
+    m = re.match(r"\[rt_sim\] t ([0-9.]+) s: COMMAND PATH STALE", line)
+    if m: start = m.group(1)
+    m = re.search(r"command path back \(longest stale episode so far ([0-9]+) ms\)", line)
+    if m and int(m.group(1)) >= 2900 and start:
+        print(start)
+        break
+PY
+)
+[ -n "$kill_t" ] || fail "no stale episode of 2.9 s or more in the live lines (the kill's)"
+earliest=$(/usr/bin/python3 -c "import sys; print(int(float(sys.argv[1]) * 200 + 0.9 * 3 * 200))" "$kill_t")
+[ "$joined" -ge "$earliest" ] ||
+  fail "the restarted server joined at frame $joined, before it was started (the kill's episode began at t $kill_t s: frame $earliest at the earliest)"
 # (Counting from seq 0 it would say at least $joined; what it does count
 # are the best-effort hop's own gaps while it ran, which load can make
 # hundreds on this machine.)
