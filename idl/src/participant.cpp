@@ -550,11 +550,20 @@ bool UntypedReader::WaitTake(void* sample, std::chrono::nanoseconds timeout, Sam
 void UntypedReader::Wake() noexcept { impl_->wake.set_trigger_value(true); }
 
 void UntypedReader::OnData(std::function<void()> f) noexcept {
+  // set_listener is never called with on_data_mutex held: a DDS thread in
+  // on_data_available waits for that mutex, and set_listener may wait for
+  // the DDS thread's callback to end.
   fdds::StatusMask mask = fdds::StatusMask::subscription_matched();
-  if (f) mask << fdds::StatusMask::data_available();
-  std::lock_guard<std::mutex> lock(impl_->on_data_mutex);
-  impl_->on_data = std::move(f);
+  const bool on = static_cast<bool>(f);
+  if (on) mask << fdds::StatusMask::data_available();
+  if (!on) (void)impl_->reader->set_listener(impl_.get(), mask);  // no new calls
+  {
+    std::lock_guard<std::mutex> lock(impl_->on_data_mutex);  // a call in progress ends first
+    impl_->on_data = std::move(f);
+  }
+  if (!on) return;
   (void)impl_->reader->set_listener(impl_.get(), mask);
+  std::lock_guard<std::mutex> lock(impl_->on_data_mutex);
   if (impl_->on_data) impl_->on_data();  // the samples that came before
 }
 

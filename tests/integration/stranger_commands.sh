@@ -65,9 +65,9 @@ if [ "$LAYER" = secure ]; then
   SECDIR="${XVERT_SECURITY_DIR:-$SRC/build/security}"
   timeout 60 "$INTRUDER" --partition "$PART" --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>&1
   rc=$?
-  [ "$rc" -eq 3 ] && grep -q '^denied: xvert_actuator_command$' "$OUT/monitor.txt" ||
+  [ "$rc" -eq 3 ] && grep -q 'denied: xvert_actuator_command$' "$OUT/monitor.txt" ||
     { cat "$OUT/monitor.txt"; fail "a command writer with the monitor's credentials was not refused (exit $rc)"; }
-  echo "monitor credentials: $(grep '^denied' "$OUT/monitor.txt")"
+  echo "monitor credentials: $(grep -o 'denied: .*' "$OUT/monitor.txt")"
 fi
 "$INTRUDER" --partition "$PART" --values roll --duration 60 "${BLIND[@]}" >"$OUT/roll.txt" 2>&1 &
 INTRUDERS+=($!)

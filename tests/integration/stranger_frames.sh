@@ -57,9 +57,9 @@ run secure
 part="it_strframes_monitor_$$"
 timeout 60 "$INTRUDER" --partition "$part" --write frames --duration 1 --security-dir "$SECDIR" --role monitor >"$OUT/monitor.txt" 2>"$OUT/monitor.err"
 rc=$?
-[ "$rc" -eq 3 ] && grep -q '^denied: xvert_sensor_frame$' "$OUT/monitor.txt" ||
+[ "$rc" -eq 3 ] && grep -q 'denied: xvert_sensor_frame$' "$OUT/monitor.txt" ||
   { cat "$OUT/monitor.txt"; fail "a frame writer with the monitor's credentials was not refused (exit $rc)"; }
-echo "monitor credentials: $(grep '^denied' "$OUT/monitor.txt")"
+echo "monitor credentials: $(grep -o 'denied: .*' "$OUT/monitor.txt")"
 
 run open --no-security
 [ "$taken" -gt 100 ] && [ "$sent" -gt 100 ] ||

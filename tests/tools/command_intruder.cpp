@@ -42,6 +42,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -146,7 +147,10 @@ int main(int argc, char** argv) {
     wq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
     fdds::DataWriter* fw = pub->create_datawriter(frames, wq);
     if (!fw) {
-      std::printf("denied: %s\n", std::string(xvert::msg::topic::kSensorFrame).c_str());
+      // Fast DDS's log thread writes its refusal to stdout too: let it finish
+    // first, so that this line stands on a line of its own.
+    fdds::Log::Flush();
+    std::printf("denied: %s\n", std::string(xvert::msg::topic::kSensorFrame).c_str());
       std::fflush(stdout);
       p->delete_contained_entities();
       factory->delete_participant(p);
@@ -173,6 +177,9 @@ int main(int argc, char** argv) {
   }
   fdds::DataWriter* w = pub->create_datawriter(commands, wq);
   if (!w) {
+    // Fast DDS's log thread writes its refusal to stdout too: let it finish
+    // first, so that this line stands on a line of its own.
+    fdds::Log::Flush();
     std::printf("denied: %s\n", std::string(xvert::msg::topic::kActuatorCommand).c_str());
     std::fflush(stdout);
     p->delete_contained_entities();
