@@ -15,7 +15,10 @@ BATCH="$BUILD/rt_sim/xvert_batch"
 TUNE="$BUILD/hil_server/xvert_hil_tune"
 command -v mpirun >/dev/null || { echo "SKIP: no mpirun (Debian's openmpi-bin; scripts/setup.sh installs it)"; exit 77; }
 for b in "$BATCH" "$TUNE"; do
-  ldd "$b" | grep -q libmpi || { echo "SKIP: $(basename "$b") was built without MPI (libopenmpi-dev)"; exit 77; }
+  # Not `ldd | grep -q`: under pipefail, grep's early exit can make ldd's
+  # SIGPIPE the pipeline's status.
+  libs=$(ldd "$b" 2>&1)
+  [[ "$libs" == *libmpi* ]] || { echo "SKIP: $(basename "$b") was built without MPI (libopenmpi-dev)"; exit 77; }
 done
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
