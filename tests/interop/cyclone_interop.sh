@@ -47,25 +47,8 @@ trap cleanup EXIT
 DOMAIN=17
 PART="it_cyclone_$$"
 
-IFACES='<NetworkInterface address="127.0.0.1"/>'
-HOST_ADDR=$(ip -4 -o addr show up scope global 2>/dev/null | awk '{print $4}' | cut -d/ -f1 | head -n 1)
-[ -n "$HOST_ADDR" ] && IFACES="$IFACES<NetworkInterface address=\"$HOST_ADDR\"/>"
-cat >"$OUT/cyclone.xml" <<EOF
-<CycloneDDS>
-  <Domain id="any">
-    <General>
-      <Interfaces>$IFACES</Interfaces>
-      <AllowMulticast>false</AllowMulticast>
-    </General>
-    <Discovery>
-      <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>
-      <Peers><Peer address="127.0.0.1"/></Peers>
-    </Discovery>
-  </Domain>
-</CycloneDDS>
-EOF
-export CYCLONEDDS_URI="file://$OUT/cyclone.xml"
+source "$SRC/tests/interop/cyclone_config.sh"
+cyclone_config "$OUT"
 
 "$READER" "$DOMAIN" "$PART" 40 >"$OUT/cyclone.csv" 2>"$OUT/cyclone.err" &
 R1=$!

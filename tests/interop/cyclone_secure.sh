@@ -34,25 +34,8 @@ XVERT_SECURITY_OPEN_TOPICS="xvert_vehicle_state xvert_loop_stats" bash "$SRC/scr
   2>"$OUT/setup.err" || { cat "$OUT/setup.err"; fail "security_setup.sh"; }
 bash "$SRC/scripts/security_setup.sh" "$OUT/strict" 2>"$OUT/setup2.err" || { cat "$OUT/setup2.err"; fail "security_setup.sh"; }
 
-IFACES='<NetworkInterface address="127.0.0.1"/>'
-HOST_ADDR=$(ip -4 -o addr show up scope global 2>/dev/null | awk '{print $4}' | cut -d/ -f1 | head -n 1)
-[ -n "$HOST_ADDR" ] && IFACES="$IFACES<NetworkInterface address=\"$HOST_ADDR\"/>"
-cat >"$OUT/cyclone.xml" <<EOF
-<CycloneDDS>
-  <Domain id="any">
-    <General>
-      <Interfaces>$IFACES</Interfaces>
-      <AllowMulticast>false</AllowMulticast>
-    </General>
-    <Discovery>
-      <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>
-      <Peers><Peer address="127.0.0.1"/></Peers>
-    </Discovery>
-  </Domain>
-</CycloneDDS>
-EOF
-export CYCLONEDDS_URI="file://$OUT/cyclone.xml"
+source "$SRC/tests/interop/cyclone_config.sh"
+cyclone_config "$OUT"
 
 # fly NAME SECDIR: Cyclone reads while rt_sim flies 5 s with those files.
 fly() {
