@@ -12,16 +12,9 @@
 set -uo pipefail
 BUILD=$1
 SRC=$2
-OUT=$(mktemp -d)
-PIDS=()
-cleanup() {
-  for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null; kill -INT "$p" 2>/dev/null; done
-  wait 2>/dev/null
-  rm -rf "$OUT"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; cat "$OUT/rt_sim.err" 2>/dev/null | tail -20; exit 1; }
 source "$SRC/tests/integration/rig_lib.sh"
+rig_temp  # OUT, PIDS and their cleanup
+fail() { echo "FAIL: $*"; cat "$OUT/rt_sim.err" 2>/dev/null | tail -20; exit 1; }
 PART="it_failsafe_$$_$RANDOM"
 BASE=$((46000 + 3 * ($$ % 300)))
 

@@ -1,7 +1,17 @@
 # Sourced by the integration tests that start a real-time rig of their own
 # (rt_sim, hil_server, the FC emulator) by hand, to stop, kill or starve
 # one of its processes: what they would otherwise each write again.
-# Expects BUILD, SRC and OUT; the caller keeps PIDS and its cleanup.
+# Expects BUILD and SRC, and OUT before its helpers run.
+
+# rig_temp: makes OUT (a temporary folder) and PIDS (the processes the test
+# starts); on exit each of them is continued (the test may have stopped
+# it), interrupted and waited for, and OUT is removed. For the tests with
+# no cleanup of their own.
+rig_temp() {
+  OUT=$(mktemp -d)
+  PIDS=()
+  trap 'for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null; kill -INT "$p" 2>/dev/null; done; wait 2>/dev/null; rm -rf "$OUT"' EXIT
+}
 
 # field FILE EXPR: a value of a JSON report, e.g. field r.json '["failsafe"]["stale_events"]'.
 field() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d' + sys.argv[2]))" "$@"; }

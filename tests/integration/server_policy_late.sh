@@ -11,16 +11,9 @@
 set -uo pipefail
 BUILD=$1
 SRC=$2
-OUT=$(mktemp -d)
-PIDS=()
-cleanup() {
-  for p in "${PIDS[@]}"; do kill -CONT "$p" 2>/dev/null; kill -INT "$p" 2>/dev/null; done
-  wait 2>/dev/null
-  rm -rf "$OUT"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*"; exit 1; }
 source "$SRC/tests/integration/rig_lib.sh"
+rig_temp  # OUT, PIDS and their cleanup
+fail() { echo "FAIL: $*"; exit 1; }
 PART="it_policy_$$_$RANDOM"
 BASE=$((44000 + 3 * ($$ % 300)))
 rig_fc $((BASE + 1))
