@@ -15,7 +15,8 @@
 # Asserts, against what rt_sim itself reports and writes (its truth CSV):
 #   - frames: at least 99 % of those published, seq strictly increasing
 #     from 0, one run_id (rt_sim's), sim_time_s = seq * 5 ms, unit q_ref
-#     equal to the hover attitude before take-off;
+#     equal to the hover attitude before take-off, |acc| g at rest and
+#     within 0.5 g to 2.5 g until take-off;
 #   - ground truth: every VehicleState equal, bit for bit (17 significant
 #     digits), to rt_sim's truth CSV row of the same seq: position,
 #     attitude, contacts, applied command, command age (doubles after a
@@ -100,8 +101,15 @@ for f in F:
     if abs(sum(x * x for x in q) - 1.0) > 1e-6: problems.append(f"frame {f[2]}: q_ref not unit"); break
     if float(f[3]) < 4.9 and any(abs(a - b) > 1e-6 for a, b in zip(q, hover)):
         problems.append(f"frame {f[2]}: q_ref {q} is not the hover attitude before take-off"); break
-    if not 5.0 < math.sqrt(sum(float(x) ** 2 for x in f[5:8])) < 15.0:
-        problems.append(f"frame {f[2]}: |acc| implausible before take-off"); break
+    # On the ground the specific force is g, then the first throttle steps
+    # load the landing gear: SIL peaks at 14.81 m/s^2 (1.51 g) at frame 4,
+    # with any constant delay 14.83 to 14.88. Noise (0.05 m/s^2 per axis)
+    # and HITL timing move it; 0.5 g to 2.5 g bounds it without grazing it.
+    a = math.sqrt(sum(float(x) ** 2 for x in f[5:8]))
+    if int(f[2]) == 0 and abs(a - 9.81) > 0.3:
+        problems.append(f"frame 0: |acc| {a:.3f} is not g at rest"); break
+    if float(f[3]) < 4.9 and not 4.9 < a < 24.5:
+        problems.append(f"frame {f[2]}: |acc| {a:.3f} implausible before take-off"); break
 # Ground truth, bit for bit.
 check(len(S) >= 0.99 * r["states_published"], f"{len(S)} states of {r['states_published']}")
 cols = ("pn_m", "pe_m", "pd_m", "q0", "q1", "q2", "q3")  # %.17g in both
