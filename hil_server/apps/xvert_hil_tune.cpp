@@ -35,6 +35,7 @@
 #include "xvert/hil/tuner.hpp"
 #include "xvert/rig/rig_config.hpp"
 #include "xvert/sim/config_io.hpp"
+#include "xvert/sim/dispersion_io.hpp"
 #include "xvert/sim/experiment.hpp"
 
 extern char** environ;
@@ -234,6 +235,22 @@ std::string EvalCell(const hil::Evaluation& e) {
   return b;
 }
 
+// What an evaluation scores, in words: "1 * mean RMS_q + 1 * mean mu over
+// seeds 1..4", and with dispersions the risk term and the plants.
+std::string ObjectiveText(const hil::TuneProblem& p) {
+  char b[400];
+  std::snprintf(b, sizeof b, "%.3g * mean RMS_q + %.3g * mean mu over seeds %llu..%llu", p.weights.rms_q, p.weights.mu,
+                static_cast<unsigned long long>(p.seeds.front()), static_cast<unsigned long long>(p.seeds.back()));
+  std::string t = b;
+  if (!p.plants.empty()) {
+    std::snprintf(b, sizeof b, " of each of %zu plants dispersed by %s (plant seed from the file's draw), "
+                  "scored as the flights' mean + %.3g * p90 (the p90 of those that took off)", p.plants.size(), p.dispersions.source.c_str(),
+                  p.risk_weight);
+    t += b;
+  }
+  return t;
+}
+
 struct Common {
   std::string root = XVERT_SOURCE_DIR;
   sim::ExperimentConfig cfg = sim::DefaultExperimentConfig(XVERT_SOURCE_DIR);
@@ -248,6 +265,12 @@ struct Common {
   sim::ApplyMode apply = sim::ApplyMode::kArrival;
   sim::DelayModel fc_compute;
   const xvert::ranks::World* world = nullptr;  // under mpirun: the evaluations' flights spread over the ranks
+  // Robust tuning and its held-out check: dispersed plants (hil/tuner.hpp).
+  std::string dispersions_path;
+  int samples = 16;
+  std::uint64_t dispersion_seed = 1;
+  double risk_weight = 1.0;
+  double max_crash_fraction = 0.2;
 
   // After parsing: the command-path settings from their names. Throws on a
   // bad --fc-compute.
@@ -279,6 +302,19 @@ struct Common {
     app->add_option("--w-mu", w_mu, "objective weight of mean mu")->check(CLI::NonNegativeNumber);
     app->add_option("--flown-rms-q", flown_max, "mean RMS_q above which a flight does not count as flown");
     app->add_option("--threads", threads, "parallel flights (0: one per core)");
+    app->add_option("--dispersions", dispersions_path,
+                    "robust: fly --samples plants dispersed as this file says (config/dispersions/*.yaml), each once "
+                    "per seed, the FC's model nominal; objective mean + --risk-weight * p90 over the flights");
+    app->add_option("--samples", samples, "with --dispersions: the dispersed plants (Latin hypercube)")
+        ->check(CLI::Range(1, 10000));
+    app->add_option("--dispersion-seed", dispersion_seed,
+                    "with --dispersions: the plants' seed (another seed: a held-out set of airframes)");
+    app->add_option("--risk-weight", risk_weight, "with --dispersions: the weight of the p90 in the objective")
+        ->check(CLI::NonNegativeNumber);
+    app->add_option("--max-crash-fraction", max_crash_fraction,
+                    "with --dispersions: a gain set counts as flown with at most this fraction of crashed flights "
+                    "(some dispersed airframes cannot take off with any gains)")
+        ->check(CLI::Range(0.0, 1.0));
   }
 
   hil::TuneProblem Problem(const std::string& gains_path, ctrl::ControllerKind kind) const {
@@ -296,6 +332,13 @@ struct Common {
     p.apply = apply;
     p.fc_compute = fc_compute;
     p.world = world;
+    if (!dispersions_path.empty()) {
+      const sim::LoadedExperiment& e = p.experiment;
+      p.dispersions = sim::LoadDispersions(dispersions_path, e.vehicle, e.sensors, e.wind);
+      p.plants = sim::DrawPlants(p.dispersions, e.vehicle, e.sensors, dispersion_seed, samples, e.wind);
+      p.risk_weight = risk_weight;
+      p.max_crash_fraction = max_crash_fraction;
+    }
     return p;
   }
 };
@@ -329,8 +372,9 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
   for (const std::string& f : also_starts) o.also_starts.push_back(sim::LoadGains(f));
   const bool tty = ::isatty(2);
   if (!quiet) {
-    std::fprintf(stderr, "[tune] %s, %zu gains, %zu seeds per evaluation, delay %s\n", ctrl::ToString(kind),
-                 o.space.size(), p.seeds.size(), d.model.Describe().c_str());
+    std::fprintf(stderr, "[tune] %s, %zu gains, %zu flights per evaluation (%s), delay %s\n", ctrl::ToString(kind),
+                 o.space.size(), p.seeds.size() * std::max<std::size_t>(1, p.plants.size()),
+                 ObjectiveText(p).c_str(), d.model.Describe().c_str());
     o.progress = [tty](const hil::TuneProgress& t) {
       if (!tty && t.evaluation % 10 != 0) return;
       std::fprintf(stderr, "%s[tune] evaluation %d/%d  objective %.4f%s  best %.4f  %.1f evals/s  %.0f s%s",
@@ -360,11 +404,9 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
       "Start: " + start_path + " (every key but the tuned " + ctrl::ToString(kind) + " gains is from it).",
       "Delay: " + d.description + ".", "        " + d.model.Describe() + ".",
   };
-  std::snprintf(line, sizeof line, "Objective %.3g * mean RMS_q + %.3g * mean mu over seeds %llu..%llu: %.4f -> %.4f "
-                "under the delay (%d evaluations, %.1f s).",
-                p.weights.rms_q, p.weights.mu, static_cast<unsigned long long>(p.seeds.front()),
-                static_cast<unsigned long long>(p.seeds.back()), r.start.objective, r.best.objective, r.evaluations,
-                r.seconds);
+  comment.push_back("Objective " + ObjectiveText(p) + ":");
+  std::snprintf(line, sizeof line, "          %.4f -> %.4f under the delay (%d evaluations, %.1f s).",
+                r.start.objective, r.best.objective, r.evaluations, r.seconds);
   comment.push_back(line);
   comment.push_back("Read by LoadGains (controllers/config/include/xvert/ctrl/gains_config.hpp), as every preset.");
   const std::string yaml = sim::FormatGainPreset(out, comment);
@@ -373,11 +415,10 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
   std::ostringstream rep;
   rep << "# xvert_hil_tune: " << ctrl::ToString(kind) << "\n\n";
   rep << "- delay: " << d.description << "\n- model: " << DelaySummary(d.model, p.experiment.gains.dt_s, p.apply);
-  rep << "- objective: " << p.weights.rms_q << " * mean RMS_q + " << p.weights.mu << " * mean mu, seeds "
-      << p.seeds.front() << ".." << p.seeds.back() << " (crash: 1 + fraction of the flight left)\n";
+  rep << "- objective: " << ObjectiveText(p) << " (crash: 1 + fraction of the flight left)\n";
   std::snprintf(line, sizeof line, "- search: %d evaluations in %.1f s (%.2f evaluations/s, %.1f flights/s), %s\n\n",
                 r.evaluations, r.seconds, r.evaluations / std::max(1e-9, r.seconds),
-                r.evaluations * double(p.seeds.size()) / std::max(1e-9, r.seconds), r.stop_reason.c_str());
+                r.evaluations * double(r.best.seeds) / std::max(1e-9, r.seconds), r.stop_reason.c_str());
   rep << line;
   rep << "| gain | bounds | " << start_path << " | tuned |\n|---|---|---|---|\n";
   for (const hil::TuneParam& q : o.space) {
@@ -394,10 +435,12 @@ int RunTune(const DelaySource& src, const Common& c, const std::string& controll
 
   // The same, for scripts (scripts/retune.sh).
   auto ev_json = [](const hil::Evaluation& e) {
-    char b[200];
+    char b[400];
     std::snprintf(b, sizeof b,
-                  "{\"objective\": %.6f, \"rms_q_mean\": %.6f, \"mu_mean\": %.6f, \"flown\": %s, \"seeds_crashed\": %d}",
-                  e.objective, e.rms_q_mean, e.mu_mean, e.flown ? "true" : "false", e.seeds_crashed);
+                  "{\"objective\": %.6f, \"rms_q_mean\": %.6f, \"mu_mean\": %.6f, \"flown\": %s, \"seeds_crashed\": %d, "
+                  "\"flights\": %d, \"no_takeoff\": %d, \"objective_mean\": %.6f, \"objective_p90\": %.6f, \"objective_p95\": %.6f}",
+                  e.objective, e.rms_q_mean, e.mu_mean, e.flown ? "true" : "false", e.seeds_crashed, e.seeds, e.no_takeoff,
+                  e.objective_mean, e.objective_p90, e.objective_p95);
     return std::string(b);
   };
   std::ostringstream js;
@@ -435,12 +478,20 @@ int RunReplay(const DelaySource& src, const Common& c, const std::string& contro
   const Loaded d = LoadDelay(src, 1.0 / p.experiment.gains.dt_s);
   p.delay = d.model;
   const hil::Evaluation ev = hil::Evaluate(p, p.experiment.gains);
-  std::printf("replay: %s, gains '%s', %d seed(s) from %llu, commands taking effect %s\n  delay model: %s\n  %s",
+  std::printf("replay: %s, gains '%s', %d flight(s), seeds from %llu, commands taking effect %s\n  delay model: %s\n  %s",
               ctrl::ToString(kind), p.experiment.gains.name.c_str(), ev.seeds,
               static_cast<unsigned long long>(c.seed), sim::ToString(p.apply), d.description.c_str(),
               DelaySummary(d.model, p.experiment.gains.dt_s, p.apply).c_str());
-  std::printf("replay result: mean RMS_q %.6f, mean mu %.6f, objective %.6f, %d of %d seeds crashed\n", ev.rms_q_mean,
+  std::printf("replay result: mean RMS_q %.6f, mean mu %.6f, objective %.6f, %d of %d flights crashed\n", ev.rms_q_mean,
               ev.mu_mean, ev.objective, ev.seeds_crashed, ev.seeds);
+  if (!p.plants.empty()) {
+    // Of every flight, crashed ones included (their RMS_q as +inf).
+    std::printf("replay over %zu dispersed plants x %zu seeds (%s): objective mean %.6f; of the flights that took "
+                "off: objective p90 %.6f, p95 %.6f, RMS_q p95 %.6f; crashed in flight %.1f %%, did not take off %.1f %%\n",
+                p.plants.size(), p.seeds.size(), p.dispersions.source.c_str(), ev.objective_mean, ev.objective_p90,
+                ev.objective_p95, ev.rms_q_p95, 100.0 * (ev.seeds_crashed - ev.no_takeoff) / std::max(1, ev.seeds),
+                100.0 * ev.no_takeoff / std::max(1, ev.seeds));
+  }
   return ev.flown ? 0 : 1;
 }
 

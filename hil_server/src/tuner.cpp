@@ -11,7 +11,9 @@
 #include <nlopt.hpp>
 
 #include "xvert/ctrl/gains_config.hpp"
+#include "xvert/sim/campaign.hpp"
 #include "xvert/sim/closed_loop.hpp"
+#include "xvert/sim/statistics.hpp"
 
 namespace xvert::hil {
 
@@ -49,6 +51,9 @@ double RoundSignificant(double v, int digits) {
 struct SeedScore {
   double objective = 0.0;
   bool crashed = false;
+  // Still on the ground when the climb should have ended (within a step):
+  // an airframe without the thrust to climb, whatever the attitude gains.
+  bool no_takeoff = false;
   double rms_q = 0.0, mu = 0.0, min_height = 0.0;
 };
 
@@ -62,6 +67,7 @@ SeedScore ScoreFlight(const sim::SilResult& r, const ObjectiveWeights& w) {
   }
   if (r.touched_ground_in_flight) {
     s.crashed = true;
+    s.no_takeoff = r.first_contact_in_flight_s <= r.flight_start_s + 0.005;
     const double span = std::max(1e-9, r.flight_end_s - r.flight_start_s);
     s.objective = 1.0 + std::clamp((r.flight_end_s - r.first_contact_in_flight_s) / span, 0.0, 1.0);
     return s;
@@ -74,6 +80,57 @@ SeedScore ScoreFlight(const sim::SilResult& r, const ObjectiveWeights& w) {
     s.objective = 2.0;
   }
   return s;
+}
+
+// The evaluation of a set of flights (see Evaluation and the top of
+// tuner.hpp): without dispersions the mean objective, summed in flight
+// order as always; with them mean + risk_weight * p90, the mean over every
+// flight and the percentiles over those that took off (an airframe that
+// cannot climb scores the same with any gains: in a percentile it would
+// only flatten the risk term).
+Evaluation Summarise(const std::vector<SeedScore>& scores, const TuneProblem& p) {
+  const std::size_t n = scores.size();
+  Evaluation ev;
+  ev.seeds = static_cast<int>(n);
+  ev.min_height_in_flight_m = std::numeric_limits<double>::infinity();
+  int flew = 0;
+  std::vector<double> objectives, rms_q;
+  for (const SeedScore& s : scores) {
+    ev.objective += s.objective / double(n);
+    ev.min_height_in_flight_m = std::min(ev.min_height_in_flight_m, s.min_height);
+    if (s.no_takeoff) {
+      ++ev.no_takeoff;
+    } else {
+      objectives.push_back(s.objective);
+      rms_q.push_back(s.crashed ? std::numeric_limits<double>::infinity() : s.rms_q);
+    }
+    if (s.crashed) {
+      ++ev.seeds_crashed;
+    } else {
+      ev.rms_q_mean += s.rms_q;
+      ev.mu_mean += s.mu;
+      ++flew;
+    }
+  }
+  if (flew > 0) {
+    ev.rms_q_mean /= flew;
+    ev.mu_mean /= flew;
+  }
+  std::sort(objectives.begin(), objectives.end());
+  std::sort(rms_q.begin(), rms_q.end());
+  const double inf = std::numeric_limits<double>::infinity();
+  ev.objective_mean = ev.objective;
+  ev.objective_p90 = objectives.empty() ? inf : sim::Quantile(objectives, 0.90);
+  ev.objective_p95 = objectives.empty() ? inf : sim::Quantile(objectives, 0.95);
+  ev.rms_q_p95 = rms_q.empty() ? inf : sim::Quantile(rms_q, 0.95);
+  if (p.plants.empty()) {
+    ev.flown = ev.seeds_crashed == 0 && ev.rms_q_mean < p.flown_rms_q_max;
+  } else {
+    ev.objective = ev.objective_mean + p.risk_weight * (objectives.empty() ? 2.0 : ev.objective_p90);
+    ev.flown = flew > 0 && ev.seeds_crashed - ev.no_takeoff <= p.max_crash_fraction * double(n) &&
+               ev.rms_q_mean < p.flown_rms_q_max;
+  }
+  return ev;
 }
 
 }  // namespace
@@ -164,19 +221,37 @@ Evaluation Evaluate(const TuneProblem& p, const sim::GainPreset& gains, const si
       throw std::invalid_argument(std::string("the flight controller rejects parameter '") + bad + "'");
   }
 
-  const std::size_t n = p.seeds.size();
+  // Flight i: seed i % seeds of plant i / seeds (the nominal plant alone
+  // without dispersions, with the problem's delay seed, as before).
+  const std::size_t n_seeds = p.seeds.size();
+  const bool robust = !p.plants.empty();
+  const std::size_t n = n_seeds * (robust ? p.plants.size() : 1);
+  auto setup_of = [&](std::size_t i) {
+    const std::uint64_t seed = p.seeds[i % n_seeds];
+    if (!robust) {
+      sim::SilSetup s = base;
+      s.seed = seed;
+      return s;
+    }
+    const sim::PlantSample& plant = p.plants[i / n_seeds];
+    sim::SilSetup s = sim::MakeCampaignSetup(e, p.kind, &p.dispersions, &plant, sim::FcScaleParam::kNone, 1.0,
+                                             sim::SampleNoiseSeed(seed, plant.index));
+    s.record = false;
+    s.stop_on_contact_in_flight = true;
+    s.delay = base.delay;
+    s.delay_seed = sim::SampleNoiseSeed(p.delay_seed, static_cast<int>(i));
+    s.apply = p.apply;
+    s.fc_compute = p.fc_compute;
+    return s;
+  };
   std::vector<SeedScore> scores(n);
-  // This rank's block of the seeds (all of them in one process).
+  // This rank's block of the flights (all of them in one process).
   const ranks::World one;
   const ranks::World& world = p.world ? *p.world : one;
   const auto [first, end] = world.Block(n);
   std::atomic<std::size_t> next{first};
   auto work = [&, end = end] {
-    for (std::size_t i; (i = next.fetch_add(1)) < end;) {
-      sim::SilSetup s = base;
-      s.seed = p.seeds[i];
-      scores[i] = ScoreFlight(sim::RunSil(s), p.weights);
-    }
+    for (std::size_t i; (i = next.fetch_add(1)) < end;) scores[i] = ScoreFlight(sim::RunSil(setup_of(i)), p.weights);
   };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t threads = std::min<std::size_t>(end - first, p.threads > 0 ? std::size_t(p.threads) : cores);
@@ -185,28 +260,7 @@ Evaluation Evaluate(const TuneProblem& p, const sim::GainPreset& gains, const si
   work();
   for (std::thread& t : pool) t.join();
   ranks::Share(world, &scores);
-
-  Evaluation ev;
-  ev.seeds = static_cast<int>(n);
-  ev.min_height_in_flight_m = std::numeric_limits<double>::infinity();
-  int flew = 0;
-  for (const SeedScore& s : scores) {
-    ev.objective += s.objective / double(n);
-    ev.min_height_in_flight_m = std::min(ev.min_height_in_flight_m, s.min_height);
-    if (s.crashed) {
-      ++ev.seeds_crashed;
-    } else {
-      ev.rms_q_mean += s.rms_q;
-      ev.mu_mean += s.mu;
-      ++flew;
-    }
-  }
-  if (flew > 0) {
-    ev.rms_q_mean /= flew;
-    ev.mu_mean /= flew;
-  }
-  ev.flown = ev.seeds_crashed == 0 && ev.rms_q_mean < p.flown_rms_q_max;
-  return ev;
+  return Summarise(scores, p);
 }
 
 TuneResult Tune(const TuneProblem& p, const sim::GainPreset& start, const TuneOptions& o) {

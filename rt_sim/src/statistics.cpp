@@ -18,7 +18,9 @@ double Quantile(const std::vector<double>& sorted, double p) {
   const double h = p * static_cast<double>(sorted.size() - 1);
   const std::size_t lo = static_cast<std::size_t>(std::floor(h));
   const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  if (sorted[hi] == sorted[lo]) return sorted[lo];  // also inf == inf
+  // On an order statistic, or between equal ones (inf == inf too): no
+  // interpolation, so that 0 * inf never makes a NaN.
+  if (h == static_cast<double>(lo) || sorted[hi] == sorted[lo]) return sorted[lo];
   return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 

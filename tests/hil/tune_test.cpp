@@ -4,6 +4,7 @@
 // command-line tool's refusals (no half-written gains file).
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,12 +12,14 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "xvert/hil/latency_log.hpp"
 #include "xvert/hil/tuner.hpp"
 #include "xvert/sim/config_io.hpp"
+#include "xvert/sim/dispersion_io.hpp"
 #include "xvert/sim/experiment.hpp"
 
 namespace {
@@ -313,6 +316,48 @@ TEST(Tuner, EvaluationIsReproducibleAndScoresACrashAboveAnyFlight) {
   EXPECT_NEAR(z.objective, z.rms_q_mean + z.mu_mean, 1e-12);
 }
 
+TEST(Tuner, RobustEvaluationFliesEachPlantAndScoresMeanPlusRiskTimesP90) {
+  // INDI with the HITL gains under 4.5 ms, one seed, on 4 airframes drawn
+  // from the shipped dispersion file: 4 flights, the same in every
+  // evaluation (common random numbers).
+  hil::TuneProblem p = Problem(ctrl::ControllerKind::kIndi, "hitl", sim::DelayModel::Constant(0.0045));
+  p.seeds = {1};
+  const sim::LoadedExperiment& e = p.experiment;
+  p.dispersions = sim::LoadDispersions(kRoot + "/config/dispersions/xvert.yaml", e.vehicle, e.sensors, e.wind);
+  p.plants = sim::DrawPlants(p.dispersions, e.vehicle, e.sensors, 1, 4, e.wind);
+  p.risk_weight = 0.5;
+  p.max_crash_fraction = 1.0;
+  const hil::Evaluation a = hil::Evaluate(p, e.gains);
+  const hil::Evaluation b = hil::Evaluate(p, e.gains);
+  EXPECT_EQ(a.seeds, 4);
+  ASSERT_EQ(a.no_takeoff, 0);  // these four airframes all climb
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(a.objective, a.objective_mean + 0.5 * a.objective_p90);
+  EXPECT_LE(a.objective_mean, a.objective_p90);
+  EXPECT_LE(a.objective_p90, a.objective_p95);
+  // Each plant alone (a constant delay draws nothing, so the flight index
+  // that seeds the draws does not matter): the mean is theirs, the p90 lies
+  // between the worst two of them.
+  double sum = 0.0;
+  std::vector<double> each;
+  for (const sim::PlantSample& plant : std::vector<sim::PlantSample>(p.plants)) {
+    hil::TuneProblem one = p;
+    one.plants = {plant};
+    const hil::Evaluation ev = hil::Evaluate(one, e.gains);
+    EXPECT_EQ(ev.objective_p90, ev.objective_mean);
+    sum += ev.objective_mean / 4.0;
+    each.push_back(ev.objective_mean);
+  }
+  EXPECT_NEAR(a.objective_mean, sum, 1e-12);
+  std::sort(each.begin(), each.end());
+  EXPECT_GE(a.objective_p90, each[2]);
+  EXPECT_LE(a.objective_p90, each[3]);
+  // The dispersed airframes are not the nominal one.
+  hil::TuneProblem nominal = p;
+  nominal.plants.clear();
+  EXPECT_NE(hil::Evaluate(nominal, e.gains).objective_mean, a.objective_mean);
+}
+
 TEST(Tuner, FindsGainsThatFlyTheDelayAndLowersThem) {
   // BNC from the simulation gains under a constant 20 ms: the figure
   // is a 30 % better objective; a short search already gets there.
@@ -401,6 +446,8 @@ TEST_F(TuneCli, BadInputIsAClearErrorAndWritesNothing) {
        "--seeds 1 --max-evals 30",
        "no gain set within the bounds flew"},
       {"--delay constant:20 --bounds indi.nothing=1:2", "is not a tuned gain"},
+      {"--delay constant:5 --dispersions " + Write("nodisp.yaml", "sampling: latin_hypercube\nparameters:\n  nothing.at_all: {normal: 1}\n"),
+       "nothing.at_all"},
   };
   for (const Case& c : cases) {
     for (const std::string& target : {out, keep}) {

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <set>
 #include <string>
@@ -255,6 +256,11 @@ TEST(Statistics, QuantilesRanksAndSpearman) {
   EXPECT_DOUBLE_EQ(Quantile(s, 0.5), 3.0);
   EXPECT_DOUBLE_EQ(Quantile(s, 0.95), 4.8);  // numpy.percentile(.., 95)
   EXPECT_DOUBLE_EQ(Quantile(s, 1.0), 5.0);
+  // On an order statistic next to a crashed flight's +inf: that statistic,
+  // not 0 * inf; between a finite one and +inf: +inf.
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(Quantile({1.0, 2.0, inf}, 0.5), 2.0);
+  EXPECT_TRUE(std::isinf(Quantile({1.0, 2.0, inf}, 0.75)));
   const MetricSummary m = Summarise({3.0, 1.0, std::nan(""), 2.0});
   EXPECT_EQ(m.n, 4);
   EXPECT_EQ(m.n_finite, 3);

@@ -12,7 +12,21 @@
 // unstable region). A gain set is "flown" when no seed touched the ground
 // between climb end and landing and mean RMS_q stays under a threshold.
 //
-// Each evaluation flies its seeds in parallel; everything is seeded, so a
+// Robust tuning: over dispersed plants (TuneProblem::plants), each plant
+// flown once per seed with the FC's model left nominal, the objective is
+//   mean + risk_weight * p90
+// of the flights' objectives above (crashes scored as above), a risk-aware
+// score that a gain set brittle on a few airframes cannot hide in the mean.
+// The mean is over every flight; the p90 over the flights that took off: a
+// dispersed airframe still on the ground when the climb should have ended
+// lacks the thrust to climb, with any attitude gains, and would only make
+// the p90 flat where such airframes are more than a tenth.
+// The plants, noise seeds and delay draws are drawn once and are the same
+// in every evaluation (common random numbers): two gain sets are compared
+// on the same airframes, so the search sees a smooth objective, not the
+// sampling noise of a fresh draw.
+//
+// Each evaluation flies its flights in parallel; everything is seeded, so a
 // tuning run is reproducible to the bit.
 #pragma once
 
@@ -24,6 +38,7 @@
 #include "xvert/ctrl/types.hpp"
 #include "xvert/ranks/world.hpp"
 #include "xvert/sim/delay_model.hpp"
+#include "xvert/sim/dispersion.hpp"
 #include "xvert/sim/experiment.hpp"
 
 namespace xvert::hil {
@@ -60,12 +75,21 @@ struct ObjectiveWeights {
 
 struct Evaluation {
   double objective = 0.0;
-  double rms_q_mean = 0.0;  // over the seeds that flew (all of them when flown)
+  double rms_q_mean = 0.0;  // over the flights that flew (all of them when flown)
   double mu_mean = 0.0;
-  int seeds = 0;
+  int seeds = 0;            // flights: the seeds, or plants x seeds with dispersions
   int seeds_crashed = 0;    // ground contact in flight, or diverged
   bool flown = false;
-  double min_height_in_flight_m = 0.0;  // lowest over the seeds
+  double min_height_in_flight_m = 0.0;  // lowest over the flights
+  // Flights still on the ground when the climb should have ended (counted
+  // in seeds_crashed too): a dispersed airframe without the thrust to climb.
+  int no_takeoff = 0;
+  // The flights' objectives (each as scored above): their mean over every
+  // flight; their 90th and 95th percentiles (Quantile, type 7) and the 95th
+  // percentile of RMS_q (a crash counting as +inf) over the flights that
+  // took off (+inf if none did).
+  double objective_mean = 0.0, objective_p90 = 0.0, objective_p95 = 0.0;
+  double rms_q_p95 = 0.0;
 };
 
 struct TuneProblem {
@@ -88,6 +112,17 @@ struct TuneProblem {
   // alone ends the search (a time budget would end it at different
   // evaluations on different ranks).
   const ranks::World* world = nullptr;
+  // Robust tuning (see the top): when `plants` is not empty, each is a
+  // sample of `dispersions`, flown once per seed (noise seed
+  // sim::SampleNoiseSeed(seed, plant index), delay draws seeded by
+  // sim::SampleNoiseSeed(delay_seed, flight index)), and the objective is
+  // mean + risk_weight * p90. A set counts as flown when at most
+  // max_crash_fraction of the flights crashed after taking off and mean
+  // RMS_q < flown_rms_q_max.
+  sim::DispersionSet dispersions;
+  std::vector<sim::PlantSample> plants;
+  double risk_weight = 1.0;
+  double max_crash_fraction = 0.0;
 };
 
 // Flies `gains` over the problem's seeds under its delay (or under `delay`
