@@ -54,14 +54,6 @@ static_assert(sizeof(ctrl::FlightControllerParams) ==
                   sizeof(ctrl::VerticalEstimator::Params) + sizeof(ctrl::VelocityGains) + sizeof(ctrl::Bnc::Params) +
                   sizeof(ctrl::Ndi::Params) + sizeof(ctrl::Indi::Params) + sizeof(float));
 
-bool ParseKind(const std::string& s, ctrl::ControllerKind* k) {
-  if (s == "BNC" || s == "bnc") *k = ctrl::ControllerKind::kBnc;
-  else if (s == "NDI" || s == "ndi") *k = ctrl::ControllerKind::kNdi;
-  else if (s == "INDI" || s == "indi") *k = ctrl::ControllerKind::kIndi;
-  else return false;
-  return true;
-}
-
 const char* KindEnumerator(ctrl::ControllerKind k) {
   switch (k) {
     case ctrl::ControllerKind::kBnc: return "kBnc";
@@ -210,7 +202,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   ctrl::ControllerKind kind;
-  if (!ParseKind(controller, &kind)) {
+  if (!ctrl::ParseControllerKind(controller.c_str(), &kind)) {
     std::fprintf(stderr, "xvert_gen_fc_params: --controller: unknown controller '%s' (BNC, NDI, INDI)\n",
                  controller.c_str());
     return 2;
