@@ -14,17 +14,19 @@
 #
 # then both sets, and the start, are flown on --held-out plants of another
 # plant seed (101) and on the nominal plant with held-out noise seeds
-# (101..): the mean of the flight objective over every airframe; its p95 and
-# the p95 of RMS_q over the airframes that climbed; the fractions that
-# crashed in flight and that never climbed (too little thrust: the same
-# with any attitude gains); and the nominal plant's objective. Each tuning stops at its
-# evaluation budget (no time budget), so a rerun prints the same digits.
+# (101..): the mean, p90 and p95 of the flight objective (crashes scored 1
+# to 2); the p95 of RMS_q over the airframes that climbed; the fractions
+# that crashed in flight and that never climbed; and the nominal plant's
+# objective. Each tuning stops at its evaluation budget
+# or where the search converges, never at a time budget, so a rerun prints
+# the same digits.
 #
 #   scripts/retune_robust.sh [--controllers "INDI NDI"] [--delay constant:1.5]
 #       [--fc-compute constant:1.0] [--samples 16] [--held-out 200]
 #       [--max-evals 150] [--seeds 4] [--risk-weight 1] [--out DIR (out/retune_robust)]
-# Exit status 0 when, for every controller, the robust set's held-out p95
-# is below the nominal set's; 1 if not; 2 on bad usage or a failed step.
+# Exit status 0 when, for every controller, the robust set's held-out mean
+# and p90 are at most the nominal set's; 1 if not; 2 on bad usage or a
+# failed step.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
@@ -49,7 +51,9 @@ TUNE="$BUILD/hil_server/xvert_hil_tune"
 mkdir -p "$OUT"
 HITL="$ROOT/config/gains/hitl.yaml" DISP="$ROOT/config/dispersions/xvert.yaml"
 path_opts=(--delay "$DELAY" --fc-compute "$FC")
-robust_opts=(--dispersions "$DISP" --risk-weight "$RISK" --max-crash-fraction 0.5)
+# Dispersed airframes drift in heading (an uncalibrated gyro bias): mean
+# RMS_q near 0.05 with any gains, so "flown" takes a wider bound there.
+robust_opts=(--dispersions "$DISP" --risk-weight "$RISK" --max-crash-fraction 0.5 --flown-rms-q 0.2)
 
 tune() {  # NAME CONTROLLER -- options
   local name=$1 ctrl=$2; shift 2
@@ -82,8 +86,8 @@ import re, sys
 out, ctrls, samples, held, seeds, risk, delay, fc = sys.argv[1:]
 def held_out(f):
     t = open(f).read()
-    m = re.search(r"objective mean ([\d.]+); of the flights that took off: objective p90 ([\d.infa]+), "
-                  r"p95 ([\d.infa]+), RMS_q p95 ([\d.infa]+); crashed in flight ([\d.]+) %, did not take off ([\d.]+) %", t)
+    m = re.search(r"objective mean ([\d.]+), p90 ([\d.]+), p95 ([\d.]+); RMS_q p95 of the flights that took off "
+                  r"([\d.infa]+); crashed in flight ([\d.]+) %, did not take off ([\d.]+) %", t)
     return [float(x) for x in m.groups()]
 def nominal(f):
     m = re.search(r"mean RMS_q ([\d.]+), mean mu ([\d.]+), objective ([\d.]+), (\d+) of (\d+)", open(f).read())
@@ -93,21 +97,21 @@ print(f"  nominal: tuned on the nominal plant, {seeds} seeds; robust: tuned on {
       f"(plant seed 1), mean + {risk} * p90")
 print(f"  held out: {held} plants of plant seed 101 (one flight each), and the nominal plant with seeds 101..")
 print()
-print(f"| controller | gains | tuning [s] | held-out mean | p95 | RMS_q p95 | crashed in flight | no take-off | nominal plant |")
-print(f"|---|---|---|---|---|---|---|---|---|")
+print(f"| controller | gains | tuning [s] | held-out mean | p90 | p95 | RMS_q p95 | crashed in flight | no take-off | nominal plant |")
+print(f"|---|---|---|---|---|---|---|---|---|---|")
 ok = True
 for c in ctrls.split():
-    p95 = {}
+    tail = {}
     for s in ("start", "nominal", "robust"):
         mean, p90, q95, rq95, crashed, grounded = held_out(f"{out}/{c}_{s}_held.txt")
         nom, nc = nominal(f"{out}/{c}_{s}_nominal_plant.txt")
         secs = "-" if s == "start" else open(f"{out}/{c}_{s}.seconds").read().strip()
         name = {"start": "HITL (start)", "nominal": "tuned, nominal", "robust": "tuned, robust"}[s]
-        print(f"| {c} | {name} | {secs} | {mean:.5f} | {q95:.5f} | {rq95:.5f} | {crashed:.1f} % | {grounded:.1f} % | "
+        print(f"| {c} | {name} | {secs} | {mean:.5f} | {p90:.5f} | {q95:.5f} | {rq95:.5f} | {crashed:.1f} % | {grounded:.1f} % | "
               f"{nom:.5f}{' (crashed %d)' % nc if nc else ''} |")
-        p95[s] = q95
-    ok = ok and p95["robust"] < p95["nominal"]
+        tail[s] = (mean, p90)
+    ok = ok and tail["robust"][0] <= tail["nominal"][0] and tail["robust"][1] <= tail["nominal"][1]
 print()
-print("robust p95 below nominal p95 for every controller:", "yes" if ok else "NO")
+print("robust mean and p90 at most the nominal set's for every controller:", "yes" if ok else "NO")
 sys.exit(0 if ok else 1)
 PY

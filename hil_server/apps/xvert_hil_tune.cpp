@@ -244,7 +244,7 @@ std::string ObjectiveText(const hil::TuneProblem& p) {
   std::string t = b;
   if (!p.plants.empty()) {
     std::snprintf(b, sizeof b, " of each of %zu plants dispersed by %s (plant seed from the file's draw), "
-                  "scored as the flights' mean + %.3g * p90 (the p90 of those that took off)", p.plants.size(), p.dispersions.source.c_str(),
+                  "scored as the flights' mean + %.3g * p90", p.plants.size(), p.dispersions.source.c_str(),
                   p.risk_weight);
     t += b;
   }
@@ -486,8 +486,8 @@ int RunReplay(const DelaySource& src, const Common& c, const std::string& contro
               ev.mu_mean, ev.objective, ev.seeds_crashed, ev.seeds);
   if (!p.plants.empty()) {
     // Of every flight, crashed ones included (their RMS_q as +inf).
-    std::printf("replay over %zu dispersed plants x %zu seeds (%s): objective mean %.6f; of the flights that took "
-                "off: objective p90 %.6f, p95 %.6f, RMS_q p95 %.6f; crashed in flight %.1f %%, did not take off %.1f %%\n",
+    std::printf("replay over %zu dispersed plants x %zu seeds (%s): objective mean %.6f, p90 %.6f, p95 %.6f; "
+                "RMS_q p95 of the flights that took off %.6f; crashed in flight %.1f %%, did not take off %.1f %%\n",
                 p.plants.size(), p.seeds.size(), p.dispersions.source.c_str(), ev.objective_mean, ev.objective_p90,
                 ev.objective_p95, ev.rms_q_p95, 100.0 * (ev.seeds_crashed - ev.no_takeoff) / std::max(1, ev.seeds),
                 100.0 * ev.no_takeoff / std::max(1, ev.seeds));

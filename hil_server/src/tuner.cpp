@@ -51,8 +51,7 @@ double RoundSignificant(double v, int digits) {
 struct SeedScore {
   double objective = 0.0;
   bool crashed = false;
-  // Still on the ground when the climb should have ended (within a step):
-  // an airframe without the thrust to climb, whatever the attitude gains.
+  // Still on the ground when the climb should have ended (within a step).
   bool no_takeoff = false;
   double rms_q = 0.0, mu = 0.0, min_height = 0.0;
 };
@@ -84,10 +83,7 @@ SeedScore ScoreFlight(const sim::SilResult& r, const ObjectiveWeights& w) {
 
 // The evaluation of a set of flights (see Evaluation and the top of
 // tuner.hpp): without dispersions the mean objective, summed in flight
-// order as always; with them mean + risk_weight * p90, the mean over every
-// flight and the percentiles over those that took off (an airframe that
-// cannot climb scores the same with any gains: in a percentile it would
-// only flatten the risk term).
+// order as always; with them mean + risk_weight * p90.
 Evaluation Summarise(const std::vector<SeedScore>& scores, const TuneProblem& p) {
   const std::size_t n = scores.size();
   Evaluation ev;
@@ -98,12 +94,11 @@ Evaluation Summarise(const std::vector<SeedScore>& scores, const TuneProblem& p)
   for (const SeedScore& s : scores) {
     ev.objective += s.objective / double(n);
     ev.min_height_in_flight_m = std::min(ev.min_height_in_flight_m, s.min_height);
-    if (s.no_takeoff) {
+    objectives.push_back(s.objective);
+    if (s.no_takeoff)
       ++ev.no_takeoff;
-    } else {
-      objectives.push_back(s.objective);
+    else
       rms_q.push_back(s.crashed ? std::numeric_limits<double>::infinity() : s.rms_q);
-    }
     if (s.crashed) {
       ++ev.seeds_crashed;
     } else {
@@ -120,13 +115,13 @@ Evaluation Summarise(const std::vector<SeedScore>& scores, const TuneProblem& p)
   std::sort(rms_q.begin(), rms_q.end());
   const double inf = std::numeric_limits<double>::infinity();
   ev.objective_mean = ev.objective;
-  ev.objective_p90 = objectives.empty() ? inf : sim::Quantile(objectives, 0.90);
-  ev.objective_p95 = objectives.empty() ? inf : sim::Quantile(objectives, 0.95);
+  ev.objective_p90 = sim::Quantile(objectives, 0.90);
+  ev.objective_p95 = sim::Quantile(objectives, 0.95);
   ev.rms_q_p95 = rms_q.empty() ? inf : sim::Quantile(rms_q, 0.95);
   if (p.plants.empty()) {
     ev.flown = ev.seeds_crashed == 0 && ev.rms_q_mean < p.flown_rms_q_max;
   } else {
-    ev.objective = ev.objective_mean + p.risk_weight * (objectives.empty() ? 2.0 : ev.objective_p90);
+    ev.objective = ev.objective_mean + p.risk_weight * ev.objective_p90;
     ev.flown = flew > 0 && ev.seeds_crashed - ev.no_takeoff <= p.max_crash_fraction * double(n) &&
                ev.rms_q_mean < p.flown_rms_q_max;
   }

@@ -17,10 +17,10 @@
 //   mean + risk_weight * p90
 // of the flights' objectives above (crashes scored as above), a risk-aware
 // score that a gain set brittle on a few airframes cannot hide in the mean.
-// The mean is over every flight; the p90 over the flights that took off: a
-// dispersed airframe still on the ground when the climb should have ended
-// lacks the thrust to climb, with any attitude gains, and would only make
-// the p90 flat where such airframes are more than a tenth.
+// While more than a tenth of the flights crash, the p90 is a crash score
+// and nearly flat: the mean then leads the search out of the crashes (a
+// crash scores 1 to 2, any flight far less), and the p90 takes over once
+// nine flights in ten fly.
 // The plants, noise seeds and delay draws are drawn once and are the same
 // in every evaluation (common random numbers): two gain sets are compared
 // on the same airframes, so the search sees a smooth objective, not the
@@ -82,12 +82,13 @@ struct Evaluation {
   bool flown = false;
   double min_height_in_flight_m = 0.0;  // lowest over the flights
   // Flights still on the ground when the climb should have ended (counted
-  // in seeds_crashed too): a dispersed airframe without the thrust to climb.
+  // in seeds_crashed too): on dispersed airframes, mostly too little thrust.
   int no_takeoff = 0;
-  // The flights' objectives (each as scored above): their mean over every
-  // flight; their 90th and 95th percentiles (Quantile, type 7) and the 95th
-  // percentile of RMS_q (a crash counting as +inf) over the flights that
-  // took off (+inf if none did).
+  // The flights' objectives (each as scored above, crashes included):
+  // their mean, 90th and 95th percentiles (Quantile, type 7); and the 95th
+  // percentile of RMS_q over the flights that took off (a crash in flight
+  // counting as +inf; +inf if none took off): the tracking of the airframes
+  // that fly.
   double objective_mean = 0.0, objective_p90 = 0.0, objective_p95 = 0.0;
   double rms_q_p95 = 0.0;
 };
