@@ -59,7 +59,11 @@ changes=$(field "$R" '["command_writer_changes"]')
 refused=$(field "$R" '["commands_refused"]["total"]')
 echo "stale events $events, longest $longest ms, stale periods $periods, server writer changes $changes, refused $refused"
 [ "$events" -ge 2 ] || fail "expected at least 2 stale episodes (SIGSTOP, SIGKILL), got $events"
-/usr/bin/python3 -c "import sys; l=float(sys.argv[1]); sys.exit(0 if 2900 <= l <= 5000 else 1)" "$longest" ||
+# At most: stopped 2 s, then the 3 s it runs, dead 3 s, and the new
+# server's start-up (DDS Security's handshake), a few seconds under load:
+# where the stopped server does not get going again within its 3 s (seen
+# at a load of 12 on 2 cores) the two episodes are one.
+/usr/bin/python3 -c "import sys; l=float(sys.argv[1]); sys.exit(0 if 2900 <= l <= 12000 else 1)" "$longest" ||
   fail "the longest stale episode ($longest ms) should cover the 3 s restart"
 # 2 s stopped + 3 s dead, 200 periods a second, less a tenth for timing.
 [ "$periods" -ge 900 ] || fail "only $periods periods stale for 5 s of a silent server"
@@ -78,17 +82,16 @@ echo "restarted server: joined at frame $joined, missed $missed2"
 # it (less a tenth for timing), on rt_sim's clock of 200 frames a second
 # (rt_sim's t = 0 comes after its readers matched, which with DDS Security
 # takes a handshake: the script's own clock would not do).
-# The kill's episode: the STALE line before the first "back" line whose
-# longest episode so far covers the 3 s restart.
+# The kill's episode: it ended at the first "back" line whose longest
+# episode so far covers the 3 s restart, and began that long before (the
+# STALE lines are rate-limited under load: the one before may come later
+# than the episode's start).
 kill_t=$(/usr/bin/python3 - "$OUT/rt_sim.err" <<'PY'
 import re, sys
-start = None
 for line in open(sys.argv[1]):
-    m = re.match(r"\[rt_sim\] t ([0-9.]+) s: COMMAND PATH STALE", line)
-    if m: start = m.group(1)
-    m = re.search(r"command path back \(longest stale episode so far ([0-9]+) ms\)", line)
-    if m and int(m.group(1)) >= 2900 and start:
-        print(start)
+    m = re.search(r"t ([0-9.]+) s: command path back \(longest stale episode so far ([0-9]+) ms\)", line)
+    if m and int(m.group(2)) >= 2900:
+        print(f"{float(m.group(1)) - int(m.group(2)) / 1000:.3f}")
         break
 PY
 )

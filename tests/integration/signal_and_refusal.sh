@@ -20,7 +20,15 @@ fail() { echo "FAIL: $*"; exit 1; }
 "$SIM" --mode sil --duration 60 --partition "it_sig_$$" --quiet --truth-csv "$OUT/truth.csv" \
   --report-json "$OUT/sig.json" >"$OUT/sig.txt" 2>"$OUT/sig.err" &
 PID=$!
-sleep 3
+# SIGINT 2 s after the loop started (its start-up, DDS Security's
+# handshake included, takes a variable time on a loaded machine): the
+# first ground-truth row is on disk once the first step ran.
+for _ in $(seq 600); do
+  [ "$(wc -l <"$OUT/truth.csv" 2>/dev/null || echo 0)" -ge 2 ] && break
+  kill -0 "$PID" 2>/dev/null || break
+  sleep 0.1
+done
+sleep 2
 kill -INT "$PID"
 wait "$PID"; rc=$?
 cat "$OUT/sig.txt"
@@ -28,7 +36,7 @@ cat "$OUT/sig.txt"
 grep -q '"interrupted": true' "$OUT/sig.json" || fail "report not marked interrupted"
 steps=$(sed -n 's/^  "steps": \([0-9]*\),$/\1/p' "$OUT/sig.json")
 rows=$(($(wc -l <"$OUT/truth.csv") - 1))
-[ -n "$steps" ] && [ "$steps" -gt 200 ] && [ "$steps" -lt 12000 ] || fail "implausible step count '$steps' after 3 s"
+[ -n "$steps" ] && [ "$steps" -gt 200 ] && [ "$steps" -lt 12000 ] || fail "implausible step count '$steps' 2 s after the first step"
 [ "$rows" -eq "$steps" ] || fail "ground truth has $rows rows for $steps steps"
 echo "PASS: SIGINT after $steps steps, $rows ground-truth rows, report written"
 
