@@ -20,8 +20,15 @@
 find_package(NLopt REQUIRED)
 
 add_library(xvert_hil STATIC
-  src/link_monitor.cpp src/server.cpp src/report_text.cpp
+  src/link_monitor.cpp src/report_text.cpp
   src/fc_link.cpp src/candump_recorder.cpp src/can_replay.cpp
+  # The server: RunServer (server.cpp) composes these, one part a file.
+  src/server.cpp src/server_report.cpp src/server_endpoints.cpp src/link_scheduling.cpp
+  src/downlink_path.cpp src/taken_frames.cpp
+  src/uplink_thread.cpp src/uplink_path.cpp src/link_session.cpp src/command_publisher.cpp
+  src/missing_reply_policy.cpp src/rejection_log.cpp src/server_time.cpp
+  src/link_stats_publisher.cpp src/soak_summary.cpp
+  src/log_thread.cpp src/log_lines.cpp src/latency_log_writer.cpp
 )
 target_include_directories(xvert_hil PUBLIC include)
 target_link_libraries(xvert_hil PUBLIC xvert_dds xvert_rt xvert_udp xvert_can xvert_link)

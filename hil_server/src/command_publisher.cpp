@@ -1,0 +1,27 @@
+#include "command_publisher.hpp"
+
+#include "xvert/rt/clock.hpp"
+
+namespace xvert::hil {
+
+void CommandPublisher::Publish(std::uint32_t run_id, std::uint32_t seq, msg::CommandSource src, float delta_right_rad,
+                               float delta_left_rad, float tau_right, float tau_left) {
+  const float dr = delta_right_rad, dl = delta_left_rad, tr = tau_right, tl = tau_left;
+  command_.run_id(run_id);
+  command_.frame_seq(seq);
+  const size_t slot = seq % LinkMonitor::kWindow;
+  command_.frame_send_mono_ns(frame_mono_seq_[slot] == seq ? static_cast<std::uint64_t>(frame_mono_[slot]) : 0);
+  command_.source(src);
+  command_.delta_right_rad(dr);
+  command_.delta_left_rad(dl);
+  command_.tau_right(tr);
+  command_.tau_left(tl);
+  command_.delta_a_rad(0.5f * (dr - dl));
+  command_.delta_e_rad(0.5f * (dr + dl));
+  command_.tau_r(0.5f * (tr - tl));
+  command_.tau_t(0.5f * (tr + tl));
+  command_.send_mono_ns(static_cast<std::uint64_t>(rt::MonotonicNs()));
+  if (writer_.Write(command_)) ++published_;
+}
+
+}  // namespace xvert::hil
