@@ -78,76 +78,137 @@ msg::SensorFrame HoverFrame(std::uint32_t run_id) {
   return f;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   dds::DdsConfig cfg;
-  cfg.participant_name = "xvert_dds_ping";
   bool no_shm = false, json = false;
   std::vector<std::string> peers;
   double rate_hz = 200.0, duration_s = 10.0, wait_match_s = 10.0;
   int settle_ms = 300, linger_ms = 500, cpu = -1, fifo = 0;
-  CLI::App app{"Publish SensorFrame at a fixed rate, stamped for one-way latency (DDS hop benchmark)"};
-  app.add_option("--domain", cfg.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--partition", cfg.partition, "DDS partition");
-  app.add_option("--qos", cfg.qos_file, "Fast DDS XML profiles; default: built-in");
-  app.add_flag("--no-shm", no_shm, "UDPv4 only: no shared memory, no data sharing");
   bool no_security = false;
   std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
-  app.add_option("--rig", rig_path, "the rig file, for its DDS Security settings only");
-  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
-  app.add_option("--peer", peers, "unicast discovery peer, ip or ip:port (repeatable)");
-  app.add_option("--rate", rate_hz, "frames per second")->check(CLI::Range(0.1, 100000.0));
-  app.add_option("--duration", duration_s, "seconds of frames (rate * duration frames)")->check(CLI::PositiveNumber);
-  app.add_option("--wait-match", wait_match_s, "how long to wait for a reader [s]")->check(CLI::PositiveNumber);
-  app.add_option("--settle-ms", settle_ms, "pause after the match, for the reader to match back [ms]")
+};
+
+void DeclareOptions(CLI::App& app, Options* o) {
+  app.add_option("--domain", o->cfg.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--partition", o->cfg.partition, "DDS partition");
+  app.add_option("--qos", o->cfg.qos_file, "Fast DDS XML profiles; default: built-in");
+  app.add_flag("--no-shm", o->no_shm, "UDPv4 only: no shared memory, no data sharing");
+  app.add_option("--rig", o->rig_path, "the rig file, for its DDS Security settings only");
+  xvert::rig::AddSecurityFlags(app, &o->no_security, &o->security_dir);
+  app.add_option("--peer", o->peers, "unicast discovery peer, ip or ip:port (repeatable)");
+  app.add_option("--rate", o->rate_hz, "frames per second")->check(CLI::Range(0.1, 100000.0));
+  app.add_option("--duration", o->duration_s, "seconds of frames (rate * duration frames)")->check(CLI::PositiveNumber);
+  app.add_option("--wait-match", o->wait_match_s, "how long to wait for a reader [s]")->check(CLI::PositiveNumber);
+  app.add_option("--settle-ms", o->settle_ms, "pause after the match, for the reader to match back [ms]")
       ->check(CLI::Range(0, 60000));
-  app.add_option("--linger-ms", linger_ms, "pause after the last frame before leaving [ms]")->check(CLI::Range(0, 60000));
-  app.add_option("--cpu", cpu, "pin the process (its DDS threads too) to this CPU; -1: not pinned")
+  app.add_option("--linger-ms", o->linger_ms, "pause after the last frame before leaving [ms]")->check(CLI::Range(0, 60000));
+  app.add_option("--cpu", o->cpu, "pin the process (its DDS threads too) to this CPU; -1: not pinned")
       ->check(CLI::Range(-1, 1023));
-  app.add_option("--fifo", fifo, "SCHED_FIFO priority of the writing thread; 0: SCHED_OTHER")->check(CLI::Range(0, 99));
-  app.add_flag("--json", json, "one JSON object on stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  if (const std::string why = dds::PartitionError(cfg.partition); !why.empty()) {
+  app.add_option("--fifo", o->fifo, "SCHED_FIFO priority of the writing thread; 0: SCHED_OTHER")->check(CLI::Range(0, 99));
+  app.add_flag("--json", o->json, "one JSON object on stdout");
+}
+
+// The DDS settings from the flags and the rig's security. False after
+// saying why.
+bool Configure(Options* o) {
+  if (const std::string why = dds::PartitionError(o->cfg.partition); !why.empty()) {
     std::fprintf(stderr, "xvert_dds_ping: --partition: %s\n", why.c_str());
-    return 2;
+    return false;
   }
-  cfg.shared_memory = !no_shm;
+  o->cfg.shared_memory = !o->no_shm;
   try {
     rig::DdsOverrides so;
-    so.no_security = no_security;
-    so.security_dir = security_dir;
+    so.no_security = o->no_security;
+    so.security_dir = o->security_dir;
     so.security_role = "simulator";
-    rig::ApplyRigSecurity(rig::LoadRig(rig_path), so, &cfg);
+    rig::ApplyRigSecurity(rig::LoadRig(o->rig_path), so, &o->cfg);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "xvert_dds_ping: %s\n", e.what());
-    return 2;
+    return false;
   }
-  cfg.initial_peers = peers;
+  o->cfg.initial_peers = o->peers;
+  return true;
+}
 
-  {  // Fast DDS logs to stdout by default; stdout is for the summary.
-    namespace fl = eprosima::fastdds::dds;
-    fl::Log::ClearConsumers();
-    auto to_stderr = std::make_unique<fl::StdoutErrConsumer>();
-    to_stderr->stderr_threshold(fl::Log::Kind::Info);
-    fl::Log::RegisterConsumer(std::move(to_stderr));
+// Fast DDS logs to stdout by default; stdout is for the summary.
+void LogToStderr() {
+  namespace fl = eprosima::fastdds::dds;
+  fl::Log::ClearConsumers();
+  auto to_stderr = std::make_unique<fl::StdoutErrConsumer>();
+  to_stderr->stderr_threshold(fl::Log::Kind::Info);
+  fl::Log::RegisterConsumer(std::move(to_stderr));
+}
+
+// What went out: rate * duration frames, each Write's duration and how late
+// it was sent against its schedule.
+struct Sent {
+  std::int64_t n = 0, failed = 0;
+  std::vector<std::int64_t> write_ns, late_ns;
+};
+
+// The frames on an absolute schedule, the first a period from now.
+Sent Publish(dds::Writer<msg::SensorFrame>& writer, const Options& o) {
+  Sent s;
+  s.n = static_cast<std::int64_t>(std::llround(o.rate_hz * o.duration_s));
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
+  s.write_ns.reserve(static_cast<std::size_t>(s.n));
+  s.late_ns.reserve(static_cast<std::size_t>(s.n));
+  msg::SensorFrame f = HoverFrame(std::random_device{}());
+  const std::int64_t t0 = MonoNs() + period_ns;
+  for (std::int64_t k = 0; k < s.n; ++k) {
+    const std::int64_t due = t0 + k * period_ns;
+    SleepUntil(due);
+    f.seq(static_cast<std::uint64_t>(k));
+    f.sim_time_s(static_cast<double>(k) / o.rate_hz);
+    const std::int64_t before = MonoNs();
+    f.send_mono_ns(static_cast<std::uint64_t>(before));
+    if (!writer.Write(f)) ++s.failed;
+    s.write_ns.push_back(MonoNs() - before);
+    s.late_ns.push_back(before - due);
   }
-  if (cpu >= 0) {
+  return s;
+}
+
+void PrintSummary(const Options& o, Sent* s, int readers) {
+  std::vector<std::int64_t>& write_ns = s->write_ns;
+  std::vector<std::int64_t>& late_ns = s->late_ns;
+  std::sort(write_ns.begin(), write_ns.end());
+  std::sort(late_ns.begin(), late_ns.end());
+  auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+  if (o.json) {
+    std::printf(
+        "{\"sent\": %" PRId64 ", \"failed\": %" PRId64 ", \"rate_hz\": %.3f, \"shared_memory\": %s, \"cpu\": %d, "
+        "\"fifo_priority\": %d, \"readers_at_end\": %d, \"write_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}, "
+        "\"send_late_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}}\n",
+        s->n, s->failed, o.rate_hz, o.cfg.shared_memory ? "true" : "false", o.cpu, o.fifo, readers,
+        us(Percentile(write_ns, 0.5)), us(Percentile(write_ns, 0.99)), us(write_ns.empty() ? 0 : write_ns.back()),
+        us(Percentile(late_ns, 0.5)), us(Percentile(late_ns, 0.99)), us(late_ns.empty() ? 0 : late_ns.back()));
+  } else {
+    std::printf(
+        "xvert_dds_ping: %" PRId64 " frames at %.1f Hz (%s), %" PRId64 " failed writes, %d readers at the end; "
+        "Write [us] p50 %.1f p99 %.1f max %.1f; send lateness [us] p50 %.1f p99 %.1f max %.1f\n",
+        s->n, o.rate_hz, o.cfg.shared_memory ? "shm+udp" : "udp only", s->failed, readers,
+        us(Percentile(write_ns, 0.5)), us(Percentile(write_ns, 0.99)), us(write_ns.empty() ? 0 : write_ns.back()),
+        us(Percentile(late_ns, 0.5)), us(Percentile(late_ns, 0.99)), us(late_ns.empty() ? 0 : late_ns.back()));
+  }
+  std::fflush(stdout);
+}
+
+// The benchmark's run, once the options hold: the exit status (the file
+// comment).
+int Run(const Options& o) {
+  LogToStderr();
+  if (o.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
-    CPU_SET(cpu, &set);
+    CPU_SET(o.cpu, &set);
     if (sched_setaffinity(0, sizeof set, &set) != 0) {
-      std::fprintf(stderr, "xvert_dds_ping: cannot pin to CPU %d\n", cpu);
+      std::fprintf(stderr, "xvert_dds_ping: cannot pin to CPU %d\n", o.cpu);
       return 2;
     }
   }
-
   std::string err;
-  auto participant = dds::Participant::Create(cfg, &err);
+  auto participant = dds::Participant::Create(o.cfg, &err);
   auto writer = participant ? participant->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame,
                                                                          dds::Qos::kPeriodic, &err)
                             : nullptr;
@@ -155,62 +216,40 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_dds_ping: %s\n", err.c_str());
     return 2;
   }
-  if (fifo > 0) {
+  if (o.fifo > 0) {
     sched_param sp{};
-    sp.sched_priority = fifo;
+    sp.sched_priority = o.fifo;
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) != 0)
-      std::fprintf(stderr, "xvert_dds_ping: SCHED_FIFO %d refused; running SCHED_OTHER\n", fifo);
+      std::fprintf(stderr, "xvert_dds_ping: SCHED_FIFO %d refused; running SCHED_OTHER\n", o.fifo);
   }
-  if (!writer->WaitForMatch(1, std::chrono::milliseconds(static_cast<std::int64_t>(wait_match_s * 1e3)))) {
+  if (!writer->WaitForMatch(1, std::chrono::milliseconds(static_cast<std::int64_t>(o.wait_match_s * 1e3)))) {
     std::fprintf(stderr, "xvert_dds_ping: no reader on %s (domain %d, partition %s) within %.1f s\n",
-                 std::string(msg::topic::kSensorFrame).c_str(), cfg.domain_id, cfg.partition.c_str(), wait_match_s);
+                 std::string(msg::topic::kSensorFrame).c_str(), o.cfg.domain_id, o.cfg.partition.c_str(),
+                 o.wait_match_s);
     return 1;
   }
   // Matching is two-sided: a best-effort reader drops data from a writer it
   // has not matched yet.
-  std::this_thread::sleep_for(std::chrono::milliseconds(settle_ms));
-
-  const auto n = static_cast<std::int64_t>(std::llround(rate_hz * duration_s));
-  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
-  std::vector<std::int64_t> write_ns, late_ns;
-  write_ns.reserve(static_cast<std::size_t>(n));
-  late_ns.reserve(static_cast<std::size_t>(n));
-  msg::SensorFrame f = HoverFrame(std::random_device{}());
-  std::int64_t failed = 0;
-  const std::int64_t t0 = MonoNs() + period_ns;
-  for (std::int64_t k = 0; k < n; ++k) {
-    const std::int64_t due = t0 + k * period_ns;
-    SleepUntil(due);
-    f.seq(static_cast<std::uint64_t>(k));
-    f.sim_time_s(static_cast<double>(k) / rate_hz);
-    const std::int64_t before = MonoNs();
-    f.send_mono_ns(static_cast<std::uint64_t>(before));
-    if (!writer->Write(f)) ++failed;
-    write_ns.push_back(MonoNs() - before);
-    late_ns.push_back(before - due);
-  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(o.settle_ms));
+  Sent s = Publish(*writer, o);
   const int readers = writer->matched();
-  std::this_thread::sleep_for(std::chrono::milliseconds(linger_ms));
+  std::this_thread::sleep_for(std::chrono::milliseconds(o.linger_ms));
+  PrintSummary(o, &s, readers);
+  return s.failed == 0 ? 0 : 1;
+}
 
-  std::sort(write_ns.begin(), write_ns.end());
-  std::sort(late_ns.begin(), late_ns.end());
-  auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
-  if (json) {
-    std::printf(
-        "{\"sent\": %" PRId64 ", \"failed\": %" PRId64 ", \"rate_hz\": %.3f, \"shared_memory\": %s, \"cpu\": %d, "
-        "\"fifo_priority\": %d, \"readers_at_end\": %d, \"write_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}, "
-        "\"send_late_us\": {\"p50\": %.1f, \"p99\": %.1f, \"max\": %.1f}}\n",
-        n, failed, rate_hz, cfg.shared_memory ? "true" : "false", cpu, fifo, readers, us(Percentile(write_ns, 0.5)),
-        us(Percentile(write_ns, 0.99)), us(write_ns.empty() ? 0 : write_ns.back()), us(Percentile(late_ns, 0.5)),
-        us(Percentile(late_ns, 0.99)), us(late_ns.empty() ? 0 : late_ns.back()));
-  } else {
-    std::printf(
-        "xvert_dds_ping: %" PRId64 " frames at %.1f Hz (%s), %" PRId64 " failed writes, %d readers at the end; "
-        "Write [us] p50 %.1f p99 %.1f max %.1f; send lateness [us] p50 %.1f p99 %.1f max %.1f\n",
-        n, rate_hz, cfg.shared_memory ? "shm+udp" : "udp only", failed, readers, us(Percentile(write_ns, 0.5)),
-        us(Percentile(write_ns, 0.99)), us(write_ns.empty() ? 0 : write_ns.back()), us(Percentile(late_ns, 0.5)),
-        us(Percentile(late_ns, 0.99)), us(late_ns.empty() ? 0 : late_ns.back()));
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  o.cfg.participant_name = "xvert_dds_ping";
+  CLI::App app{"Publish SensorFrame at a fixed rate, stamped for one-way latency (DDS hop benchmark)"};
+  DeclareOptions(app, &o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  std::fflush(stdout);
-  return failed == 0 ? 0 : 1;
+  if (!Configure(&o)) return 2;
+  return Run(o);
 }
