@@ -20,8 +20,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -162,10 +164,7 @@ bool SamePayload(const link::Uplink& a, const link::Uplink& b) {
   return std::memcmp(fa, fb, sizeof fa) == 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Check a flight controller's replies on the FC link"};
+struct ProbeOptions {
   std::string address = "127.0.0.1", bind = "127.0.0.1";
   std::uint16_t port = link::kDefaultFcPort;
   int frames = 200, malformed_each = 0, new_run_at = 0;
@@ -173,126 +172,183 @@ int main(int argc, char** argv) {
   std::uint32_t run_id = 7, seq0 = 0xFFFFFF00u;  // seq wraps during a long check
   std::uint64_t reboot_after = 0;
   bool expect_fresh = false;
-  app.add_option("--address", address, "the FC's IPv4 address");
-  app.add_option("--bind", bind, "local IPv4 address to send from (0.0.0.0: any interface)");
-  app.add_option("--port", port, "the FC's UDP port");
-  app.add_option("--frames", frames, "valid frames to send")->check(CLI::Range(1, 10'000'000));
-  app.add_option("--rate-hz", rate_hz, "frame rate (one frame at a time: the next waits for the reply)")
-      ->check(CLI::Range(1.0, 10000.0));
-  app.add_option("--run-id", run_id, "run_id of the frames");
-  app.add_option("--seq0", seq0, "seq of the first frame");
-  app.add_option("--timeout-ms", timeout_ms, "how long to wait for each reply")->check(CLI::Range(1.0, 60000.0));
-  app.add_option("--min-proc-us", min_proc_us, "fail if fc_proc_ns is below this");
-  app.add_option("--max-proc-us", max_proc_us, "fail if fc_proc_ns is at or above this");
-  app.add_option("--expect-reboot-after", reboot_after, "expect a reboot after every N replies");
-  app.add_flag("--expect-fresh-boot", expect_fresh, "the first reply must be the first since boot");
-  app.add_option("--new-run-at", new_run_at, "frame K (1-based) starts run_id + 1 with frame 1's inputs");
-  app.add_option("--malformed", malformed_each, "first send K datagrams of each kind of damage; none may be answered")
-      ->check(CLI::Range(0, 1000));
-  CLI11_PARSE(app, argc, argv);
+};
 
+void DeclareOptions(CLI::App& app, ProbeOptions* o) {
+  app.add_option("--address", o->address, "the FC's IPv4 address");
+  app.add_option("--bind", o->bind, "local IPv4 address to send from (0.0.0.0: any interface)");
+  app.add_option("--port", o->port, "the FC's UDP port");
+  app.add_option("--frames", o->frames, "valid frames to send")->check(CLI::Range(1, 10'000'000));
+  app.add_option("--rate-hz", o->rate_hz, "frame rate (one frame at a time: the next waits for the reply)")
+      ->check(CLI::Range(1.0, 10000.0));
+  app.add_option("--run-id", o->run_id, "run_id of the frames");
+  app.add_option("--seq0", o->seq0, "seq of the first frame");
+  app.add_option("--timeout-ms", o->timeout_ms, "how long to wait for each reply")->check(CLI::Range(1.0, 60000.0));
+  app.add_option("--min-proc-us", o->min_proc_us, "fail if fc_proc_ns is below this");
+  app.add_option("--max-proc-us", o->max_proc_us, "fail if fc_proc_ns is at or above this");
+  app.add_option("--expect-reboot-after", o->reboot_after, "expect a reboot after every N replies");
+  app.add_flag("--expect-fresh-boot", o->expect_fresh, "the first reply must be the first since boot");
+  app.add_option("--new-run-at", o->new_run_at, "frame K (1-based) starts run_id + 1 with frame 1's inputs");
+  app.add_option("--malformed", o->malformed_each, "first send K datagrams of each kind of damage; none may be answered")
+      ->check(CLI::Range(0, 1000));
+}
+
+// The socket to the FC; null (the reason printed) when it cannot be opened.
+std::unique_ptr<link::UdpTransport> OpenSocket(const ProbeOptions& o) {
   link::UdpConfig uc;
-  uc.bind_address = bind;
+  uc.bind_address = o.bind;
   uc.bind_port = 0;
-  uc.peer_address = address;
-  uc.peer_port = port;
+  uc.peer_address = o.address;
+  uc.peer_port = o.port;
   std::string err;
   auto udp = link::UdpTransport::Open(uc, &err);
-  if (!udp) {
-    std::printf("fc_probe: cannot open the socket: %s\n", err.c_str());
-    return 2;
-  }
+  if (!udp) std::printf("fc_probe: cannot open the socket: %s\n", err.c_str());
+  return udp;
+}
+
+// 1. Malformed datagrams: none may be answered. Each is followed by a short
+//    quiet period; a reply then (to any of them) fails the check. Returns
+//    how many were sent.
+int SendMalformed(const ProbeOptions& o, link::UdpTransport& udp) {
   std::uint8_t rx[512];
   link::UdpTransport::Datagram dg;
-
-  // 1. Malformed datagrams: none may be answered. Each is followed by a
-  //    short quiet period; a reply then (to any of them) fails the check.
-  int malformed_sent = 0;
-  if (malformed_each > 0) {
-    const std::vector<Malformed> bad = MakeMalformed(run_id);
-    for (int k = 0; k < malformed_each; ++k) {
-      for (const Malformed& m : bad) {
-        if (!udp->Send(m.bytes.data(), m.bytes.size())) Fail(std::string("cannot send the ") + m.what + " datagram");
-        ++malformed_sent;
-        if (ReceiveOne(*udp, rx, sizeof rx, &dg, 20 * kNsPerMs)) {
-          Fail(std::string("got a ") + std::to_string(dg.len) + "-byte reply to a malformed (" + m.what + ") datagram");
-        }
+  int sent = 0;
+  if (o.malformed_each <= 0) return sent;
+  const std::vector<Malformed> bad = MakeMalformed(o.run_id);
+  for (int k = 0; k < o.malformed_each; ++k) {
+    for (const Malformed& m : bad) {
+      if (!udp.Send(m.bytes.data(), m.bytes.size())) Fail(std::string("cannot send the ") + m.what + " datagram");
+      ++sent;
+      if (ReceiveOne(udp, rx, sizeof rx, &dg, 20 * kNsPerMs)) {
+        Fail(std::string("got a ") + std::to_string(dg.len) + "-byte reply to a malformed (" + m.what + ") datagram");
       }
     }
   }
+  return sent;
+}
 
-  // 2. Valid frames, one at a time.
-  const auto period_ns = static_cast<std::int64_t>(1e9 / rate_hz);
-  const auto timeout_ns = static_cast<std::int64_t>(timeout_ms * 1e6);
+// The promises on the replies to the valid frames, checked reply by reply
+// in this order: it decodes; run_id, echo_seq and echo_send_time_ns echo
+// the frame; boot_id non-zero; fc_proc_ns in (0, --max-proc-us) and at
+// least --min-proc-us; boot_id constant, loop_counter +1 and estimator_reset
+// clear, but for the first reply (--expect-fresh-boot: loop_counter 0 and
+// estimator_reset) and the expected reboots (a new boot_id, loop_counter 0,
+// estimator_reset); with --new-run-at K, reply K equals reply 1 and reply
+// K + 1 differs from reply K. The first broken promise Fail()s.
+class ReplyChecker {
+ public:
+  explicit ReplyChecker(const ProbeOptions& o) : o_(o) {}
+
+  // Reply k (1-based), len bytes at rx, to the frame d.
+  void Check(int k, const link::Downlink& d, const std::uint8_t* rx, std::size_t len) {
+    link::Uplink u;
+    const link::DecodeError e = link::DecodeUplink(rx, len, &u);
+    const std::string at = "reply " + std::to_string(k) + " (seq " + std::to_string(d.seq) + "): ";
+    if (e != link::DecodeError::kOk) Fail(at + "does not decode: " + link::ToString(e));
+    CheckEcho(at, d, u);
+    CheckBoot(k, at, u);
+    if (o_.new_run_at > 1 && k == o_.new_run_at && !SamePayload(u, first_))
+      Fail(at + "the first reply of the new run differs from reply 1 for the same inputs (no Reset on the new run_id?)");
+    if (o_.new_run_at > 1 && k == o_.new_run_at + 1 && SamePayload(u, prev_))
+      Fail(at + "outputs did not change with the inputs");
+    proc_min_ = std::min(proc_min_, u.fc_proc_ns);
+    proc_max_ = std::max(proc_max_, u.fc_proc_ns);
+    proc_sum_ += u.fc_proc_ns;
+    prev_ = u;
+  }
+
+  // The PASS line, after n replies.
+  void PrintPass(int n, int malformed_sent) const {
+    std::printf("fc_probe: PASS %d frames, %d replies, %d malformed unanswered, boot_id 0x%08x (%d boot(s) seen), "
+                "last loop_counter %u, fc_proc min %.1f us mean %.1f us max %.1f us\n",
+                n, n, malformed_sent, prev_.boot_id, boots_seen_, prev_.loop_counter, proc_min_ * 1e-3,
+                static_cast<double>(proc_sum_) / n * 1e-3, proc_max_ * 1e-3);
+  }
+
+ private:
+  void CheckEcho(const std::string& at, const link::Downlink& d, const link::Uplink& u) const {
+    if (u.echo_seq != d.seq) Fail(at + "echo_seq " + std::to_string(u.echo_seq) + " (a duplicate or stray reply?)");
+    if (u.echo_send_time_ns != d.send_time_ns) Fail(at + "echo_send_time_ns not echoed");
+    if (u.run_id != d.run_id) Fail(at + "run_id " + std::to_string(u.run_id) + ", sent " + std::to_string(d.run_id));
+    if (u.boot_id == 0) Fail(at + "boot_id 0");
+    if (u.fc_proc_ns == 0) Fail(at + "fc_proc_ns 0");
+    if (static_cast<double>(u.fc_proc_ns) >= o_.max_proc_us * 1e3)
+      Fail(at + "fc_proc_ns " + std::to_string(u.fc_proc_ns) + " ns, limit " + Num(o_.max_proc_us) + " us");
+    if (static_cast<double>(u.fc_proc_ns) < o_.min_proc_us * 1e3)
+      Fail(at + "fc_proc_ns " + std::to_string(u.fc_proc_ns) + " ns below the expected " + Num(o_.min_proc_us) + " us");
+  }
+
+  void CheckBoot(int k, const std::string& at, const link::Uplink& u) {
+    const bool reboot_due = o_.reboot_after > 0 && k > 1 && static_cast<std::uint64_t>(k - 1) % o_.reboot_after == 0;
+    if (k == 1) {
+      if (o_.expect_fresh && (u.loop_counter != 0 || !u.estimator_reset()))
+        Fail(at + "first reply after boot has loop_counter " + std::to_string(u.loop_counter) + " and estimator_reset " +
+             (u.estimator_reset() ? "set" : "clear"));
+      first_ = u;
+    } else if (reboot_due) {
+      if (u.boot_id == prev_.boot_id) Fail(at + "expected a reboot (new boot_id), boot_id unchanged");
+      if (u.loop_counter != 0) Fail(at + "after the reboot loop_counter is " + std::to_string(u.loop_counter));
+      if (!u.estimator_reset()) Fail(at + "after the reboot the estimator_reset flag is clear");
+      ++boots_seen_;
+    } else {
+      if (u.boot_id != prev_.boot_id) Fail(at + "boot_id changed unexpectedly");
+      if (u.loop_counter != prev_.loop_counter + 1)
+        Fail(at + "loop_counter " + std::to_string(u.loop_counter) + " after " + std::to_string(prev_.loop_counter));
+      if (u.estimator_reset()) Fail(at + "estimator_reset set without a reboot");
+    }
+  }
+
+  const ProbeOptions& o_;
+  link::Uplink first_{}, prev_{};
+  std::uint32_t proc_min_ = UINT32_MAX, proc_max_ = 0;
+  std::uint64_t proc_sum_ = 0;
+  int boots_seen_ = 1;
+};
+
+// 2. Valid frames, one at a time, at --rate-hz; each reply checked; then
+//    exactly one reply per frame: nothing more may come.
+void SendFrames(const ProbeOptions& o, link::UdpTransport& udp, ReplyChecker* check) {
+  std::uint8_t rx[512];
+  link::UdpTransport::Datagram dg;
+  const auto period_ns = static_cast<std::int64_t>(1e9 / o.rate_hz);
+  const auto timeout_ns = static_cast<std::int64_t>(o.timeout_ms * 1e6);
   std::int64_t next = rt::MonotonicNs();
-  link::Uplink first{}, prev{};
-  std::uint32_t proc_min = UINT32_MAX, proc_max = 0;
-  std::uint64_t proc_sum = 0;
-  int boots_seen = 1;
-  for (int k = 1; k <= frames; ++k) {
-    const bool second_run = new_run_at > 0 && k >= new_run_at;
-    const std::uint32_t rid = second_run ? run_id + 1 : run_id;
-    const int input_index = second_run ? k - new_run_at : k - 1;
-    const std::uint32_t seq = seq0 + static_cast<std::uint32_t>(k - 1);
+  for (int k = 1; k <= o.frames; ++k) {
+    const bool second_run = o.new_run_at > 0 && k >= o.new_run_at;
+    const std::uint32_t rid = second_run ? o.run_id + 1 : o.run_id;
+    const int input_index = second_run ? k - o.new_run_at : k - 1;
+    const std::uint32_t seq = o.seq0 + static_cast<std::uint32_t>(k - 1);
     link::Downlink d = Frame(rid, seq, input_index);
     d.send_time_ns = static_cast<std::uint64_t>(rt::MonotonicNs());
     std::uint8_t tx[link::kDownlinkSize];
     const std::size_t n = link::EncodeDownlink(d, tx, sizeof tx);
-    if (!udp->Send(tx, n)) Fail("cannot send frame seq " + std::to_string(seq));
-    if (!ReceiveOne(*udp, rx, sizeof rx, &dg, timeout_ns)) {
+    if (!udp.Send(tx, n)) Fail("cannot send frame seq " + std::to_string(seq));
+    if (!ReceiveOne(udp, rx, sizeof rx, &dg, timeout_ns)) {
       Fail("no reply to frame " + std::to_string(k) + " (seq " + std::to_string(seq) + ") within " +
-           Num(timeout_ms) + " ms");
+           Num(o.timeout_ms) + " ms");
     }
-    link::Uplink u;
-    const link::DecodeError e = link::DecodeUplink(rx, dg.truncated ? sizeof rx + 1 : dg.len, &u);
-    const std::string at = "reply " + std::to_string(k) + " (seq " + std::to_string(seq) + "): ";
-    if (e != link::DecodeError::kOk) Fail(at + "does not decode: " + link::ToString(e));
-    if (u.echo_seq != seq) Fail(at + "echo_seq " + std::to_string(u.echo_seq) + " (a duplicate or stray reply?)");
-    if (u.echo_send_time_ns != d.send_time_ns) Fail(at + "echo_send_time_ns not echoed");
-    if (u.run_id != rid) Fail(at + "run_id " + std::to_string(u.run_id) + ", sent " + std::to_string(rid));
-    if (u.boot_id == 0) Fail(at + "boot_id 0");
-    if (u.fc_proc_ns == 0) Fail(at + "fc_proc_ns 0");
-    if (static_cast<double>(u.fc_proc_ns) >= max_proc_us * 1e3)
-      Fail(at + "fc_proc_ns " + std::to_string(u.fc_proc_ns) + " ns, limit " + Num(max_proc_us) + " us");
-    if (static_cast<double>(u.fc_proc_ns) < min_proc_us * 1e3)
-      Fail(at + "fc_proc_ns " + std::to_string(u.fc_proc_ns) + " ns below the expected " + Num(min_proc_us) + " us");
-
-    const bool reboot_due = reboot_after > 0 && k > 1 && static_cast<std::uint64_t>(k - 1) % reboot_after == 0;
-    if (k == 1) {
-      if (expect_fresh && (u.loop_counter != 0 || !u.estimator_reset()))
-        Fail(at + "first reply after boot has loop_counter " + std::to_string(u.loop_counter) + " and estimator_reset " +
-             (u.estimator_reset() ? "set" : "clear"));
-      first = u;
-    } else if (reboot_due) {
-      if (u.boot_id == prev.boot_id) Fail(at + "expected a reboot (new boot_id), boot_id unchanged");
-      if (u.loop_counter != 0) Fail(at + "after the reboot loop_counter is " + std::to_string(u.loop_counter));
-      if (!u.estimator_reset()) Fail(at + "after the reboot the estimator_reset flag is clear");
-      ++boots_seen;
-    } else {
-      if (u.boot_id != prev.boot_id) Fail(at + "boot_id changed unexpectedly");
-      if (u.loop_counter != prev.loop_counter + 1)
-        Fail(at + "loop_counter " + std::to_string(u.loop_counter) + " after " + std::to_string(prev.loop_counter));
-      if (u.estimator_reset()) Fail(at + "estimator_reset set without a reboot");
-    }
-    if (new_run_at > 1 && k == new_run_at && !SamePayload(u, first))
-      Fail(at + "the first reply of the new run differs from reply 1 for the same inputs (no Reset on the new run_id?)");
-    if (new_run_at > 1 && k == new_run_at + 1 && SamePayload(u, prev))
-      Fail(at + "outputs did not change with the inputs");
-    proc_min = std::min(proc_min, u.fc_proc_ns);
-    proc_max = std::max(proc_max, u.fc_proc_ns);
-    proc_sum += u.fc_proc_ns;
-    prev = u;
+    check->Check(k, d, rx, dg.truncated ? sizeof rx + 1 : dg.len);
 
     next += period_ns;
     if (next > rt::MonotonicNs()) rt::SleepUntilNs(next);
     else next = rt::MonotonicNs();
   }
-  // Exactly one reply per frame: nothing more may come.
-  if (ReceiveOne(*udp, rx, sizeof rx, &dg, 100 * kNsPerMs)) Fail("an extra reply after the last frame");
+  if (ReceiveOne(udp, rx, sizeof rx, &dg, 100 * kNsPerMs)) Fail("an extra reply after the last frame");
+}
 
-  std::printf("fc_probe: PASS %d frames, %d replies, %d malformed unanswered, boot_id 0x%08x (%d boot(s) seen), "
-              "last loop_counter %u, fc_proc min %.1f us mean %.1f us max %.1f us\n",
-              frames, frames, malformed_sent, prev.boot_id, boots_seen, prev.loop_counter, proc_min * 1e-3,
-              static_cast<double>(proc_sum) / frames * 1e-3, proc_max * 1e-3);
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Check a flight controller's replies on the FC link"};
+  ProbeOptions o;
+  DeclareOptions(app, &o);
+  CLI11_PARSE(app, argc, argv);
+
+  const std::unique_ptr<link::UdpTransport> udp = OpenSocket(o);
+  if (!udp) return 2;
+  const int malformed_sent = SendMalformed(o, *udp);
+  ReplyChecker check(o);
+  SendFrames(o, *udp, &check);
+  check.PrintPass(o.frames, malformed_sent);
   return 0;
 }
