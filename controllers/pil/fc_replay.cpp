@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -55,134 +56,184 @@ void Fields(const link::Uplink& u, double* f) {
   f[10] = u.flags & link::kUplinkFlagGroundIdle;  // estimator_reset follows the boot, not the code
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"xvert_fc_replay: recorded downlinks through another FC, its replies against the recorded ones"};
+struct ReplayOptions {
   std::string record, fc = "127.0.0.1:47801", json;
   double tolerance = 0.0;
   int timeout_ms = 1000;
-  app.add_option("record", record, "xvert_pil_bridge --record file")->required();
-  app.add_option("--fc", fc, "the FC to replay through, ADDR:PORT");
-  app.add_option("--tolerance", tolerance, "largest accepted |difference| of any field (default 0: bit-identical)");
-  app.add_option("--timeout-ms", timeout_ms, "how long to wait for each reply");
-  app.add_option("--json", json, "write the comparison as JSON");
-  CLI11_PARSE(app, argc, argv);
+};
 
-  std::ifstream in(record);
-  if (!in) {
-    std::fprintf(stderr, "xvert_fc_replay: cannot open %s\n", record.c_str());
-    return 2;
-  }
+void DeclareOptions(CLI::App& app, ReplayOptions* o) {
+  app.add_option("record", o->record, "xvert_pil_bridge --record file")->required();
+  app.add_option("--fc", o->fc, "the FC to replay through, ADDR:PORT");
+  app.add_option("--tolerance", o->tolerance, "largest accepted |difference| of any field (default 0: bit-identical)");
+  app.add_option("--timeout-ms", o->timeout_ms, "how long to wait for each reply");
+  app.add_option("--json", o->json, "write the comparison as JSON");
+}
+
+// The record: every downlink in order, every reply by its echo_seq.
+struct Record {
   std::vector<std::vector<std::uint8_t>> downs;
   std::unordered_map<std::uint32_t, link::Uplink> ups;  // by echo_seq
+};
+
+// False, the reason printed, when the file cannot be read or is not a record.
+bool ReadRecord(const std::string& path, Record* r) {
+  std::ifstream in(path);
+  if (!in) {
+    std::fprintf(stderr, "xvert_fc_replay: cannot open %s\n", path.c_str());
+    return false;
+  }
   std::string line;
   std::vector<std::uint8_t> bytes;
   while (std::getline(in, line)) {
     if (line.size() < 3 || line[1] != ' ' || !ParseHex(line.substr(2), &bytes)) {
-      std::fprintf(stderr, "xvert_fc_replay: %s: bad line '%.40s'\n", record.c_str(), line.c_str());
-      return 2;
+      std::fprintf(stderr, "xvert_fc_replay: %s: bad line '%.40s'\n", path.c_str(), line.c_str());
+      return false;
     }
     if (line[0] == 'D') {
-      downs.push_back(bytes);
+      r->downs.push_back(bytes);
     } else if (line[0] == 'U') {
       link::Uplink u;
       if (link::DecodeUplink(bytes.data(), bytes.size(), &u) != link::DecodeError::kOk) {
-        std::fprintf(stderr, "xvert_fc_replay: %s: a recorded reply does not decode\n", record.c_str());
-        return 2;
+        std::fprintf(stderr, "xvert_fc_replay: %s: a recorded reply does not decode\n", path.c_str());
+        return false;
       }
-      ups[u.echo_seq] = u;
+      r->ups[u.echo_seq] = u;
     }
   }
+  return true;
+}
 
+// The socket to --fc; null, the reason printed, when it cannot be opened.
+std::unique_ptr<link::UdpTransport> OpenFc(const std::string& fc) {
   const auto colon = fc.rfind(':');
   if (colon == std::string::npos) {
     std::fprintf(stderr, "xvert_fc_replay: --fc ADDR:PORT, not '%s'\n", fc.c_str());
-    return 2;
+    return nullptr;
   }
   link::UdpConfig uc;
   uc.peer_address = fc.substr(0, colon);
   uc.peer_port = static_cast<std::uint16_t>(std::stoi(fc.substr(colon + 1)));
   std::string err;
   auto udp = link::UdpTransport::Open(uc, &err);
-  if (!udp) {
-    std::fprintf(stderr, "xvert_fc_replay: %s\n", err.c_str());
-    return 2;
-  }
+  if (!udp) std::fprintf(stderr, "xvert_fc_replay: %s\n", err.c_str());
+  return udp;
+}
 
+// The comparison, field by field: the max |difference| and the seq of the
+// frame where it first occurs, and the replies identical in every field.
+struct Comparison {
   double max_diff[kFields] = {};
   std::uint32_t max_at[kFields] = {};
   std::uint64_t compared = 0, identical = 0, unanswered = 0, not_recorded = 0;
-  std::uint8_t buf[256];
-  link::UdpTransport::Datagram dg;
-  for (const auto& d : downs) {
-    link::Downlink dl;
-    const bool valid = link::DecodeDownlink(d.data(), d.size(), &dl) == link::DecodeError::kOk;
-    if (!udp->Send(d.data(), d.size())) {
-      std::fprintf(stderr, "xvert_fc_replay: send to %s failed\n", fc.c_str());
-      return 2;
-    }
-    if (!valid) continue;  // neither FC answers it
-    link::Uplink u;
-    bool got = false;
-    while (!got && udp->WaitReadable(std::int64_t{timeout_ms} * 1'000'000)) {
-      while (udp->Receive(buf, sizeof buf, &dg)) {
-        if (link::DecodeUplink(buf, dg.len, &u) == link::DecodeError::kOk && u.echo_seq == dl.seq) got = true;
-      }
-    }
-    if (!got) {
-      ++unanswered;
-      continue;
-    }
-    const auto it = ups.find(dl.seq);
-    if (it == ups.end()) {
-      ++not_recorded;
-      continue;
-    }
+
+  void Add(std::uint32_t seq, const link::Uplink& recorded, const link::Uplink& replayed) {
     double a[kFields], b[kFields];
-    Fields(it->second, a);
-    Fields(u, b);
+    Fields(recorded, a);
+    Fields(replayed, b);
     bool same = true;
     for (int i = 0; i < kFields; ++i) {
       const double diff = std::fabs(a[i] - b[i]);
       if (a[i] != b[i]) same = false;
       if (diff > max_diff[i]) {
         max_diff[i] = diff;
-        max_at[i] = dl.seq;
+        max_at[i] = seq;
       }
     }
     ++compared;
     if (same) ++identical;
   }
+  double worst() const {
+    double w = 0.0;
+    for (double m : max_diff) w = std::fmax(w, m);
+    return w;
+  }
+};
 
-  double worst = 0.0;
-  for (double m : max_diff) worst = std::fmax(worst, m);
+// Each recorded downlink, in order and one at a time, through the FC; false
+// when one cannot be sent.
+bool Replay(const ReplayOptions& o, const Record& r, link::UdpTransport& udp, Comparison* c) {
+  std::uint8_t buf[256];
+  link::UdpTransport::Datagram dg;
+  for (const auto& d : r.downs) {
+    link::Downlink dl;
+    const bool valid = link::DecodeDownlink(d.data(), d.size(), &dl) == link::DecodeError::kOk;
+    if (!udp.Send(d.data(), d.size())) {
+      std::fprintf(stderr, "xvert_fc_replay: send to %s failed\n", o.fc.c_str());
+      return false;
+    }
+    if (!valid) continue;  // neither FC answers it
+    link::Uplink u;
+    bool got = false;
+    while (!got && udp.WaitReadable(std::int64_t{o.timeout_ms} * 1'000'000)) {
+      while (udp.Receive(buf, sizeof buf, &dg)) {
+        if (link::DecodeUplink(buf, dg.len, &u) == link::DecodeError::kOk && u.echo_seq == dl.seq) got = true;
+      }
+    }
+    if (!got) {
+      ++c->unanswered;
+      continue;
+    }
+    const auto it = r.ups.find(dl.seq);
+    if (it == r.ups.end()) {
+      ++c->not_recorded;
+      continue;
+    }
+    c->Add(dl.seq, it->second, u);
+  }
+  return true;
+}
+
+void Print(const ReplayOptions& o, const Record& r, const Comparison& c) {
   std::printf("xvert_fc_replay: %zu downlinks replayed through %s, %llu replies compared, %llu bit-identical in every "
               "field, %llu unanswered, %llu without a recorded reply; max |difference| %g\n",
-              downs.size(), fc.c_str(), static_cast<unsigned long long>(compared),
-              static_cast<unsigned long long>(identical), static_cast<unsigned long long>(unanswered),
-              static_cast<unsigned long long>(not_recorded), worst);
+              r.downs.size(), o.fc.c_str(), static_cast<unsigned long long>(c.compared),
+              static_cast<unsigned long long>(c.identical), static_cast<unsigned long long>(c.unanswered),
+              static_cast<unsigned long long>(c.not_recorded), c.worst());
   for (int i = 0; i < kFields; ++i) {
-    std::printf("  %-16s max |diff| %-12g%s\n", kFieldNames[i], max_diff[i],
-                max_diff[i] > 0.0 ? (" at seq " + std::to_string(max_at[i])).c_str() : "");
+    std::printf("  %-16s max |diff| %-12g%s\n", kFieldNames[i], c.max_diff[i],
+                c.max_diff[i] > 0.0 ? (" at seq " + std::to_string(c.max_at[i])).c_str() : "");
   }
-  if (!json.empty()) {
-    std::FILE* f = std::fopen(json.c_str(), "w");
-    if (f == nullptr) {
-      std::fprintf(stderr, "xvert_fc_replay: --json '%s': cannot write\n", json.c_str());
-      return 2;
-    }
-    std::fprintf(f, "{\n  \"downlinks\": %zu,\n  \"compared\": %llu,\n  \"identical\": %llu,\n  \"unanswered\": %llu,\n"
-                 "  \"not_recorded\": %llu,\n  \"max_abs_diff\": %.9g,\n  \"fields\": {",
-                 downs.size(), static_cast<unsigned long long>(compared), static_cast<unsigned long long>(identical),
-                 static_cast<unsigned long long>(unanswered), static_cast<unsigned long long>(not_recorded), worst);
-    for (int i = 0; i < kFields; ++i) {
-      std::fprintf(f, "%s\n    \"%s\": {\"max_abs_diff\": %.9g, \"at_seq\": %u}", i ? "," : "", kFieldNames[i],
-                   max_diff[i], max_at[i]);
-    }
-    std::fprintf(f, "\n  }\n}\n");
-    std::fclose(f);
+}
+
+// False, the reason printed, when the file cannot be written.
+bool WriteJson(const std::string& path, const Record& r, const Comparison& c) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) {
+    std::fprintf(stderr, "xvert_fc_replay: --json '%s': cannot write\n", path.c_str());
+    return false;
   }
-  const bool ok = compared > 0 && unanswered == 0 && not_recorded == 0 && compared == ups.size() && worst <= tolerance;
+  std::fprintf(f, "{\n  \"downlinks\": %zu,\n  \"compared\": %llu,\n  \"identical\": %llu,\n  \"unanswered\": %llu,\n"
+               "  \"not_recorded\": %llu,\n  \"max_abs_diff\": %.9g,\n  \"fields\": {",
+               r.downs.size(), static_cast<unsigned long long>(c.compared), static_cast<unsigned long long>(c.identical),
+               static_cast<unsigned long long>(c.unanswered), static_cast<unsigned long long>(c.not_recorded),
+               c.worst());
+  for (int i = 0; i < kFields; ++i) {
+    std::fprintf(f, "%s\n    \"%s\": {\"max_abs_diff\": %.9g, \"at_seq\": %u}", i ? "," : "", kFieldNames[i],
+                 c.max_diff[i], c.max_at[i]);
+  }
+  std::fprintf(f, "\n  }\n}\n");
+  std::fclose(f);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"xvert_fc_replay: recorded downlinks through another FC, its replies against the recorded ones"};
+  ReplayOptions o;
+  DeclareOptions(app, &o);
+  CLI11_PARSE(app, argc, argv);
+
+  Record r;
+  if (!ReadRecord(o.record, &r)) return 2;
+  const std::unique_ptr<link::UdpTransport> udp = OpenFc(o.fc);
+  if (!udp) return 2;
+  Comparison c;
+  if (!Replay(o, r, *udp, &c)) return 2;
+  Print(o, r, c);
+  if (!o.json.empty() && !WriteJson(o.json, r, c)) return 2;
+  const bool ok = c.compared > 0 && c.unanswered == 0 && c.not_recorded == 0 && c.compared == r.ups.size() &&
+                  c.worst() <= o.tolerance;
   return ok ? 0 : 1;
 }

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -110,144 +111,195 @@ struct Stats {
   rt::LatencyHistogram bridge_rtt_ns;  // datagram received -> reply sent
 };
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"xvert_pil_bridge: the rig's FC-link UDP <-> COBS frames on the emulated nRF51's UART (QEMU microbit)"};
+struct BridgeOptions {
   std::string bind = "127.0.0.1", server, uart, record, stats_json;
   int port = link::kDefaultFcPort;
   int connect_timeout_ms = 5000;
   double duration_s = 0.0;
   bool quiet = false;
-  app.add_option("--bind", bind, "local address of the FC side");
-  app.add_option("--port", port, "UDP port the server sends to")->check(CLI::Range(1, 65535));
-  app.add_option("--server", server, "accept datagrams from this address only (default: any)");
-  app.add_option("--uart", uart, "QEMU's serial chardev, a Unix socket (-chardev socket,path=...,server=on)")->required();
-  app.add_option("--connect-timeout-ms", connect_timeout_ms, "how long to retry connecting to the UART socket");
-  app.add_option("--record", record, "write every datagram (D) and reply (U) as hex lines");
-  app.add_option("--stats-json", stats_json, "write the counters at the end");
-  app.add_option("--duration", duration_s, "stop after this many seconds (0: at SIGINT / SIGTERM)");
-  app.add_flag("--quiet", quiet, "no start-up line");
+};
+
+void DeclareOptions(CLI::App& app, BridgeOptions* o) {
+  app.add_option("--bind", o->bind, "local address of the FC side");
+  app.add_option("--port", o->port, "UDP port the server sends to")->check(CLI::Range(1, 65535));
+  app.add_option("--server", o->server, "accept datagrams from this address only (default: any)");
+  app.add_option("--uart", o->uart, "QEMU's serial chardev, a Unix socket (-chardev socket,path=...,server=on)")
+      ->required();
+  app.add_option("--connect-timeout-ms", o->connect_timeout_ms, "how long to retry connecting to the UART socket");
+  app.add_option("--record", o->record, "write every datagram (D) and reply (U) as hex lines");
+  app.add_option("--stats-json", o->stats_json, "write the counters at the end");
+  app.add_option("--duration", o->duration_s, "stop after this many seconds (0: at SIGINT / SIGTERM)");
+  app.add_flag("--quiet", o->quiet, "no start-up line");
+}
+
+// The bridge between the two sockets: Open() the UDP socket, the UART and
+// the record (2 when one cannot be opened, the reason printed), Run() until
+// --duration, SIGINT, SIGTERM or the UART socket closing, then Report():
+// the summary line and the stats JSON, and the exit status (1 when the UART
+// closed or the stats JSON cannot be written). A datagram is forwarded as
+// one COBS frame; each frame back that unstuffs is one reply to the
+// server, and times the bridge's round trip of the datagram awaiting it.
+class PilBridge {
+ public:
+  explicit PilBridge(const BridgeOptions& o) : o_(o) {}
+  ~PilBridge() {
+    if (ufd_ >= 0) ::close(ufd_);
+    if (rec_ != nullptr) std::fclose(rec_);
+  }
+
+  int Open() {
+    link::UdpConfig uc;
+    uc.bind_address = o_.bind;
+    uc.bind_port = static_cast<std::uint16_t>(o_.port);
+    uc.peer_address = o_.server;
+    uc.peer_port = 0;
+    std::string err;
+    udp_ = link::UdpTransport::Open(uc, &err);
+    if (!udp_) {
+      std::fprintf(stderr, "xvert_pil_bridge: %s\n", err.c_str());
+      return 2;
+    }
+    ufd_ = ConnectUart(o_.uart, o_.connect_timeout_ms, &err);
+    if (ufd_ < 0) {
+      std::fprintf(stderr, "xvert_pil_bridge: UART: %s\n", err.c_str());
+      return 2;
+    }
+    if (!o_.record.empty()) {
+      rec_ = std::fopen(o_.record.c_str(), "w");
+      if (rec_ == nullptr) {
+        std::fprintf(stderr, "xvert_pil_bridge: --record '%s': cannot open for writing\n", o_.record.c_str());
+        return 2;
+      }
+    }
+    if (!o_.quiet) {
+      std::printf("xvert_pil_bridge: UDP %s:%u (accepting %s) <-> UART %s (COBS frames)\n", o_.bind.c_str(),
+                  static_cast<unsigned>(udp_->local_port()), o_.server.empty() ? "any source" : o_.server.c_str(),
+                  o_.uart.c_str());
+      std::fflush(stdout);
+    }
+    return 0;
+  }
+
+  void Run() {
+    const std::int64_t t0 = rt::MonotonicNs();
+    const std::int64_t end = o_.duration_s > 0.0 ? t0 + static_cast<std::int64_t>(o_.duration_s * 1e9) : INT64_MAX;
+    while (g_stop == 0 && !uart_closed_ && rt::MonotonicNs() < end) {
+      pollfd fds[2] = {{udp_->fd(), POLLIN, 0}, {ufd_, POLLIN, 0}};
+      const int r = ::poll(fds, 2, 50);
+      if (r < 0 && errno != EINTR) break;
+      if (r <= 0) continue;
+      if (fds[1].revents & (POLLIN | POLLHUP | POLLERR)) FromUart();
+      if (fds[0].revents & POLLIN) ToUart();
+    }
+    elapsed_s_ = static_cast<double>(rt::MonotonicNs() - t0) * 1e-9;
+    ::close(ufd_);
+    ufd_ = -1;
+    if (rec_ != nullptr) std::fclose(rec_);
+    rec_ = nullptr;
+  }
+
+  int Report() const {
+    const rt::LatencySummary p = s_.bridge_rtt_ns.Summary();
+    const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+    const auto l = [](std::int64_t v) { return static_cast<long long>(v); };
+    std::printf("xvert_pil_bridge: %llu datagrams to the image, %llu frames back (%llu did not unstuff), %llu replies, "
+                "%llu send failed, %llu unanswered before the next; bridge round trip p50 %.1f us p99 %.1f us max %.1f "
+                "us, %.1f s%s\n",
+                u(s_.datagrams), u(s_.frames_back), u(s_.bad_frames), u(s_.replies), u(s_.send_failed),
+                u(s_.unanswered), static_cast<double>(p.p50_ns) / 1e3, static_cast<double>(p.p99_ns) / 1e3,
+                static_cast<double>(p.max_ns) / 1e3, elapsed_s_, uart_closed_ ? " (the UART socket closed)" : "");
+    if (!o_.stats_json.empty()) {
+      std::FILE* f = std::fopen(o_.stats_json.c_str(), "w");
+      if (f == nullptr) {
+        std::fprintf(stderr, "xvert_pil_bridge: --stats-json '%s': cannot write\n", o_.stats_json.c_str());
+        return 1;
+      }
+      std::fprintf(f,
+                   "{\n  \"elapsed_s\": %.3f,\n  \"uart_closed\": %s,\n  \"datagrams\": %llu,\n  \"frames_back\": "
+                   "%llu,\n  \"bad_frames\": %llu,\n  \"replies\": %llu,\n  \"send_failed\": %llu,\n  "
+                   "\"unanswered\": %llu,\n  \"bridge_rtt_ns\": {\"count\": %llu, \"min\": %lld, \"p50\": %lld, "
+                   "\"p90\": %lld, \"p99\": %lld, \"p999\": %lld, \"max\": %lld}\n}\n",
+                   elapsed_s_, uart_closed_ ? "true" : "false", u(s_.datagrams), u(s_.frames_back), u(s_.bad_frames),
+                   u(s_.replies), u(s_.send_failed), u(s_.unanswered), u(p.count), l(p.min_ns), l(p.p50_ns),
+                   l(p.p90_ns), l(p.p99_ns), l(p.p999_ns), l(p.max_ns));
+      std::fclose(f);
+    }
+    return uart_closed_ ? 1 : 0;
+  }
+
+ private:
+  // What the UART has: each complete frame that unstuffs goes to the server.
+  void FromUart() {
+    const ssize_t n = ::recv(ufd_, chunk_, sizeof chunk_, 0);
+    if (n <= 0) {
+      if (n == 0 || (errno != EINTR && errno != EAGAIN)) uart_closed_ = true;
+      return;
+    }
+    for (ssize_t i = 0; i < n; ++i) {
+      if (!collector_.Push(chunk_[i])) continue;
+      const long m = link::CobsDecode(collector_.frame(), collector_.size(), reply_, sizeof reply_);
+      if (m < 0) {
+        ++s_.bad_frames;
+        continue;
+      }
+      ++s_.frames_back;
+      RecordLine(rec_, 'U', reply_, static_cast<std::size_t>(m));
+      if (udp_->Send(reply_, static_cast<std::size_t>(m))) {
+        ++s_.replies;
+        if (pending_rx_ns_ >= 0) s_.bridge_rtt_ns.Record(rt::MonotonicNs() - pending_rx_ns_);
+        pending_rx_ns_ = -1;
+      } else {
+        ++s_.send_failed;
+      }
+    }
+  }
+
+  // Every datagram waiting, each as one frame to the UART.
+  void ToUart() {
+    while (udp_->Receive(buf_, sizeof buf_, &dg_)) {
+      // The whole datagram as one frame (a truncated one as far as it was
+      // read: the image refuses it, as the board refuses a short one).
+      const std::size_t f = link::CobsEncode(buf_, dg_.len, frame_, sizeof frame_ - 1);
+      frame_[f] = link::kCobsDelimiter;
+      if (pending_rx_ns_ >= 0) ++s_.unanswered;
+      pending_rx_ns_ = dg_.rx_mono_ns;
+      ++s_.datagrams;
+      RecordLine(rec_, 'D', buf_, dg_.len);
+      if (!WriteAll(ufd_, frame_, f + 1)) {
+        uart_closed_ = true;
+        break;
+      }
+    }
+  }
+
+  const BridgeOptions& o_;
+  std::unique_ptr<link::UdpTransport> udp_;
+  int ufd_ = -1;
+  std::FILE* rec_ = nullptr;
+  Stats s_;
+  std::uint8_t buf_[kRxCapacity];
+  std::uint8_t frame_[kFrameCapacity + 1];
+  std::uint8_t reply_[kRxCapacity];
+  std::uint8_t chunk_[512];
+  link::CobsFrameCollector<kFrameCapacity> collector_;
+  link::UdpTransport::Datagram dg_;
+  std::int64_t pending_rx_ns_ = -1;  // receive time of the datagram awaiting its reply
+  bool uart_closed_ = false;
+  double elapsed_s_ = 0.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"xvert_pil_bridge: the rig's FC-link UDP <-> COBS frames on the emulated nRF51's UART (QEMU microbit)"};
+  BridgeOptions o;
+  DeclareOptions(app, &o);
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-
-  link::UdpConfig uc;
-  uc.bind_address = bind;
-  uc.bind_port = static_cast<std::uint16_t>(port);
-  uc.peer_address = server;
-  uc.peer_port = 0;
-  std::string err;
-  auto udp = link::UdpTransport::Open(uc, &err);
-  if (!udp) {
-    std::fprintf(stderr, "xvert_pil_bridge: %s\n", err.c_str());
-    return 2;
-  }
-  const int ufd = ConnectUart(uart, connect_timeout_ms, &err);
-  if (ufd < 0) {
-    std::fprintf(stderr, "xvert_pil_bridge: UART: %s\n", err.c_str());
-    return 2;
-  }
-  std::FILE* rec = nullptr;
-  if (!record.empty()) {
-    rec = std::fopen(record.c_str(), "w");
-    if (rec == nullptr) {
-      std::fprintf(stderr, "xvert_pil_bridge: --record '%s': cannot open for writing\n", record.c_str());
-      return 2;
-    }
-  }
-  if (!quiet) {
-    std::printf("xvert_pil_bridge: UDP %s:%u (accepting %s) <-> UART %s (COBS frames)\n", bind.c_str(),
-                static_cast<unsigned>(udp->local_port()), server.empty() ? "any source" : server.c_str(), uart.c_str());
-    std::fflush(stdout);
-  }
-
-  Stats s;
-  std::uint8_t buf[kRxCapacity];
-  std::uint8_t frame[kFrameCapacity + 1];
-  std::uint8_t reply[kRxCapacity];
-  std::uint8_t chunk[512];
-  link::CobsFrameCollector<kFrameCapacity> collector;
-  link::UdpTransport::Datagram dg;
-  std::int64_t pending_rx_ns = -1;  // receive time of the datagram awaiting its reply
-  bool uart_closed = false;
-  const std::int64_t t0 = rt::MonotonicNs();
-  const std::int64_t end = duration_s > 0.0 ? t0 + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
-  while (g_stop == 0 && !uart_closed && rt::MonotonicNs() < end) {
-    pollfd fds[2] = {{udp->fd(), POLLIN, 0}, {ufd, POLLIN, 0}};
-    const int r = ::poll(fds, 2, 50);
-    if (r < 0 && errno != EINTR) break;
-    if (r <= 0) continue;
-    if (fds[1].revents & (POLLIN | POLLHUP | POLLERR)) {
-      const ssize_t n = ::recv(ufd, chunk, sizeof chunk, 0);
-      if (n <= 0) {
-        if (n == 0 || (errno != EINTR && errno != EAGAIN)) uart_closed = true;
-      } else {
-        for (ssize_t i = 0; i < n; ++i) {
-          if (!collector.Push(chunk[i])) continue;
-          const long m = link::CobsDecode(collector.frame(), collector.size(), reply, sizeof reply);
-          if (m < 0) {
-            ++s.bad_frames;
-            continue;
-          }
-          ++s.frames_back;
-          RecordLine(rec, 'U', reply, static_cast<std::size_t>(m));
-          if (udp->Send(reply, static_cast<std::size_t>(m))) {
-            ++s.replies;
-            if (pending_rx_ns >= 0) s.bridge_rtt_ns.Record(rt::MonotonicNs() - pending_rx_ns);
-            pending_rx_ns = -1;
-          } else {
-            ++s.send_failed;
-          }
-        }
-      }
-    }
-    if (fds[0].revents & POLLIN) {
-      while (udp->Receive(buf, sizeof buf, &dg)) {
-        // The whole datagram as one frame (a truncated one as far as it was
-        // read: the image refuses it, as the board refuses a short one).
-        const std::size_t f = link::CobsEncode(buf, dg.len, frame, sizeof frame - 1);
-        frame[f] = link::kCobsDelimiter;
-        if (pending_rx_ns >= 0) ++s.unanswered;
-        pending_rx_ns = dg.rx_mono_ns;
-        ++s.datagrams;
-        RecordLine(rec, 'D', buf, dg.len);
-        if (!WriteAll(ufd, frame, f + 1)) {
-          uart_closed = true;
-          break;
-        }
-      }
-    }
-  }
-  const double elapsed_s = static_cast<double>(rt::MonotonicNs() - t0) * 1e-9;
-  ::close(ufd);
-  if (rec != nullptr) std::fclose(rec);
-
-  const rt::LatencySummary p = s.bridge_rtt_ns.Summary();
-  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
-  const auto l = [](std::int64_t v) { return static_cast<long long>(v); };
-  std::printf("xvert_pil_bridge: %llu datagrams to the image, %llu frames back (%llu did not unstuff), %llu replies, "
-              "%llu send failed, %llu unanswered before the next; bridge round trip p50 %.1f us p99 %.1f us max %.1f us, "
-              "%.1f s%s\n",
-              u(s.datagrams), u(s.frames_back), u(s.bad_frames), u(s.replies), u(s.send_failed), u(s.unanswered),
-              static_cast<double>(p.p50_ns) / 1e3, static_cast<double>(p.p99_ns) / 1e3,
-              static_cast<double>(p.max_ns) / 1e3, elapsed_s, uart_closed ? " (the UART socket closed)" : "");
-  if (!stats_json.empty()) {
-    std::FILE* f = std::fopen(stats_json.c_str(), "w");
-    if (f == nullptr) {
-      std::fprintf(stderr, "xvert_pil_bridge: --stats-json '%s': cannot write\n", stats_json.c_str());
-      return 1;
-    }
-    std::fprintf(f,
-                 "{\n  \"elapsed_s\": %.3f,\n  \"uart_closed\": %s,\n  \"datagrams\": %llu,\n  \"frames_back\": %llu,\n"
-                 "  \"bad_frames\": %llu,\n  \"replies\": %llu,\n  \"send_failed\": %llu,\n  \"unanswered\": %llu,\n"
-                 "  \"bridge_rtt_ns\": {\"count\": %llu, \"min\": %lld, \"p50\": %lld, \"p90\": %lld, \"p99\": %lld, "
-                 "\"p999\": %lld, \"max\": %lld}\n}\n",
-                 elapsed_s, uart_closed ? "true" : "false", u(s.datagrams), u(s.frames_back), u(s.bad_frames),
-                 u(s.replies), u(s.send_failed), u(s.unanswered), u(p.count), l(p.min_ns), l(p.p50_ns), l(p.p90_ns),
-                 l(p.p99_ns), l(p.p999_ns), l(p.max_ns));
-    std::fclose(f);
-  }
-  return uart_closed ? 1 : 0;
+  PilBridge bridge(o);
+  if (const int rc = bridge.Open(); rc != 0) return rc;
+  bridge.Run();
+  return bridge.Report();
 }
