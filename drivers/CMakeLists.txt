@@ -28,7 +28,7 @@ target_link_libraries(xvert_can PUBLIC xvert_link)
 target_compile_options(xvert_can PRIVATE ${XVERT_WARNINGS})
 
 foreach(app xvert_udp_impair xvert_udp_pingpong)
-  add_executable(${app} apps/${app}.cpp)
+  add_executable(${app} apps/${app}.cpp apps/stop_signal_fd.cpp)
   target_link_libraries(${app} PRIVATE xvert_udp xvert_rt CLI11::CLI11)
   target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
 endforeach()

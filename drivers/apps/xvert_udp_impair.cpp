@@ -53,6 +53,7 @@
 #include <memory>
 #include <string>
 
+#include "stop_signal_fd.hpp"
 #include "xvert/link/impairment.hpp"
 #include "xvert/link/udp_transport.hpp"
 #include "xvert/rt/clock.hpp"
@@ -197,40 +198,43 @@ int Fail(const std::string& message) {
   return 2;
 }
 
-}  // namespace
+void DeclareOptions(CLI::App& app, Options* o) {
+  app.add_option("--listen-address", o->listen_address, "address of the listening socket A (default 127.0.0.1)");
+  app.add_option("--listen-port", o->listen_port, "port A, where the HIL server sends (0: pick one)")->required();
+  app.add_option("--forward-to", o->forward_to, "ADDR:PORT B, the FC (or emulator)")->required();
+  app.add_option("--accept-from", o->accept_from, "only source address accepted on A (default: any)");
+  AddDirectionOptions(app, "down", &o->down);
+  AddDirectionOptions(app, "up", &o->up);
+  app.add_option("--duration-s", o->duration_s, "exit after this many seconds (0: until SIGINT/SIGTERM)");
+  app.add_option("--json-out", o->json_out, "write the final counters as JSON to FILE");
+  app.add_option("--cpu", o->cpu, "pin the relay thread to this CPU");
+  app.add_option("--fifo", o->fifo, "SCHED_FIFO priority (1..99); 0: SCHED_OTHER")->check(CLI::Range(0, 99));
+  app.add_option("--dma-latency", o->dma_latency_us, "hold a /dev/cpu_dma_latency request (us) while relaying");
+}
 
-int main(int argc, char** argv) {
-  Options o;
-  CLI::App app{"UDP relay with user-space link impairment in each direction"};
-  app.add_option("--listen-address", o.listen_address, "address of the listening socket A (default 127.0.0.1)");
-  app.add_option("--listen-port", o.listen_port, "port A, where the HIL server sends (0: pick one)")->required();
-  app.add_option("--forward-to", o.forward_to, "ADDR:PORT B, the FC (or emulator)")->required();
-  app.add_option("--accept-from", o.accept_from, "only source address accepted on A (default: any)");
-  AddDirectionOptions(app, "down", &o.down);
-  AddDirectionOptions(app, "up", &o.up);
-  app.add_option("--duration-s", o.duration_s, "exit after this many seconds (0: until SIGINT/SIGTERM)");
-  app.add_option("--json-out", o.json_out, "write the final counters as JSON to FILE");
-  app.add_option("--cpu", o.cpu, "pin the relay thread to this CPU");
-  app.add_option("--fifo", o.fifo, "SCHED_FIFO priority (1..99); 0: SCHED_OTHER")->check(CLI::Range(0, 99));
-  app.add_option("--dma-latency", o.dma_latency_us, "hold a /dev/cpu_dma_latency request (us) while relaying");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-
-  for (DirectionOptions* d : {&o.down, &o.up}) {
+// Each direction's jitter kind parsed and its Impairment checked: 0, or
+// Fail's 2.
+int CheckOptions(Options* o) {
+  for (DirectionOptions* d : {&o->down, &o->up}) {
     if (!xvert::link::ParseJitter(d->jitter_kind, &d->config.jitter_kind)) {
       return Fail("jitter kind '" + d->jitter_kind + "' is not none, uniform or normal");
     }
     std::string error;
-    if (!d->config.Validate(&error)) return Fail((d == &o.down ? "downlink " : "uplink ") + error);
+    if (!d->config.Validate(&error)) return Fail((d == &o->down ? "downlink " : "uplink ") + error);
     if (d->config.jitter_ms > 0 && d->config.jitter_kind == ImpairmentConfig::Jitter::kNone) {
-      return Fail(std::string(d == &o.down ? "--down" : "--up") + "-jitter-ms given with jitter kind none");
+      return Fail(std::string(d == &o->down ? "--down" : "--up") + "-jitter-ms given with jitter kind none");
     }
   }
-  if (!(o.duration_s >= 0)) return Fail("--duration-s must be >= 0");
+  if (!(o->duration_s >= 0)) return Fail("--duration-s must be >= 0");
+  return 0;
+}
 
+// A (listening) and the socket that forwards to B.
+struct Sockets {
+  std::unique_ptr<UdpTransport> listen, forward;
+};
+
+int OpenSockets(const Options& o, Sockets* s) {
   UdpConfig listen_config;
   listen_config.bind_address = o.listen_address;
   listen_config.bind_port = o.listen_port;
@@ -241,41 +245,19 @@ int main(int argc, char** argv) {
   }
   forward_config.bind_address = o.listen_address;
   std::string error;
-  auto listen = UdpTransport::Open(listen_config, &error);
-  if (!listen) return Fail("listening socket: " + error);
-  auto forward = UdpTransport::Open(forward_config, &error);
-  if (!forward) return Fail("forwarding socket: " + error);
+  s->listen = UdpTransport::Open(listen_config, &error);
+  if (!s->listen) return Fail("listening socket: " + error);
+  s->forward = UdpTransport::Open(forward_config, &error);
+  if (!s->forward) return Fail("forwarding socket: " + error);
+  return 0;
+}
 
-  // SIGINT/SIGTERM through a signalfd. Dispositions reset to default first:
-  // a shell starts background jobs with SIGINT ignored, and an ignored
-  // signal never reaches a signalfd.
-  signal(SIGINT, SIG_DFL);
-  signal(SIGTERM, SIG_DFL);
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-  const int sfd = signalfd(-1, &stop_signals, SFD_NONBLOCK | SFD_CLOEXEC);
-  if (sfd < 0) return Fail(std::string("signalfd: ") + std::strerror(errno));
-
-  Direction down{"downlink", listen.get(), forward.get(), std::make_unique<Impairment>(o.down.config), {}, 0};
-  Direction up{"uplink", forward.get(), listen.get(), std::make_unique<Impairment>(o.up.config), {}, 0};
+// The relay until end_ns or a stop signal on sfd: what is due released,
+// then a sleep in ppoll until the next release, a datagram or the signal.
+// 0, or Fail's 2 when ppoll fails.
+int Relay(Direction& down, Direction& up, int sfd, std::int64_t end_ns) {
   constexpr std::size_t kBufBytes = 2048;  // > kMaxPacketBytes: larger datagrams are seen whole and counted
   std::uint8_t buf[kBufBytes];
-
-  xvert::rt::CpuLatencyRequest dma(o.dma_latency_us);
-  if (!dma.note().empty()) std::fprintf(stderr, "xvert_udp_impair: %s\n", dma.note().c_str());
-  std::string placement = ApplyPlacement(o.cpu, o.fifo);
-  if (dma.active()) placement += ", cpu_dma_latency " + std::to_string(dma.latency_us()) + " us";
-  std::printf("xvert_udp_impair: listening %s:%u -> %s (forwarding from %s:%u); %s\n", o.listen_address.c_str(),
-              listen->local_port(), o.forward_to.c_str(), o.listen_address.c_str(), forward->local_port(),
-              placement.c_str());
-  std::fflush(stdout);
-
-  const std::int64_t end_ns = o.duration_s > 0
-                                  ? xvert::rt::MonotonicNs() + static_cast<std::int64_t>(o.duration_s * 1e9)
-                                  : std::numeric_limits<std::int64_t>::max();
   for (;;) {
     down.Flush(buf, kBufBytes);
     up.Flush(buf, kBufBytes);
@@ -289,23 +271,64 @@ int main(int argc, char** argv) {
       ts = xvert::rt::NsToTimespec(std::max<std::int64_t>(0, next - now));
       tsp = &ts;
     }
-    pollfd fds[3] = {{listen->fd(), POLLIN, 0}, {forward->fd(), POLLIN, 0}, {sfd, POLLIN, 0}};
+    pollfd fds[3] = {{down.from->fd(), POLLIN, 0}, {up.from->fd(), POLLIN, 0}, {sfd, POLLIN, 0}};
     if (ppoll(fds, 3, tsp, nullptr) < 0 && errno != EINTR) return Fail(std::string("ppoll: ") + std::strerror(errno));
     if (fds[2].revents != 0) break;
     if (fds[0].revents != 0) down.Pump(buf, kBufBytes);
     if (fds[1].revents != 0) up.Pump(buf, kBufBytes);
   }
+  return 0;
+}
 
+// The counters on stdout and, with --json-out, as JSON: 0, or Fail's 2.
+int Report(const Options& o, const Sockets& s, const Direction& down, const Direction& up,
+           const std::string& placement) {
   PrintDirection(down);
   PrintDirection(up);
-  if (!listen->last_reject().empty()) std::printf("%s\n", listen->last_reject().c_str());
-  if (!forward->last_reject().empty()) std::printf("%s\n", forward->last_reject().c_str());
+  if (!s.listen->last_reject().empty()) std::printf("%s\n", s.listen->last_reject().c_str());
+  if (!s.forward->last_reject().empty()) std::printf("%s\n", s.forward->last_reject().c_str());
   if (!o.json_out.empty()) {
     std::ofstream f(o.json_out);
-    f << "{\"tool\": \"xvert_udp_impair\", \"listen_port\": " << listen->local_port() << ", \"forward_to\": \""
-      << o.forward_to << "\", \"forward_port\": " << forward->local_port() << ", \"placement\": \"" << placement
+    f << "{\"tool\": \"xvert_udp_impair\", \"listen_port\": " << s.listen->local_port() << ", \"forward_to\": \""
+      << o.forward_to << "\", \"forward_port\": " << s.forward->local_port() << ", \"placement\": \"" << placement
       << "\", \"downlink\": " << DirectionJson(down) << ", \"uplink\": " << DirectionJson(up) << "}\n";
     if (!f) return Fail("cannot write --json-out " + o.json_out);
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"UDP relay with user-space link impairment in each direction"};
+  DeclareOptions(app, &o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (const int rc = CheckOptions(&o); rc != 0) return rc;
+  Sockets sockets;
+  if (const int rc = OpenSockets(o, &sockets); rc != 0) return rc;
+  const int sfd = xvert::udp_tools::StopSignalFd();  // SIGINT/SIGTERM
+  if (sfd < 0) return Fail(std::string("signalfd: ") + std::strerror(errno));
+
+  Direction down{"downlink", sockets.listen.get(), sockets.forward.get(), std::make_unique<Impairment>(o.down.config),
+                 {}, 0};
+  Direction up{"uplink", sockets.forward.get(), sockets.listen.get(), std::make_unique<Impairment>(o.up.config), {}, 0};
+  xvert::rt::CpuLatencyRequest dma(o.dma_latency_us);
+  if (!dma.note().empty()) std::fprintf(stderr, "xvert_udp_impair: %s\n", dma.note().c_str());
+  std::string placement = ApplyPlacement(o.cpu, o.fifo);
+  if (dma.active()) placement += ", cpu_dma_latency " + std::to_string(dma.latency_us()) + " us";
+  std::printf("xvert_udp_impair: listening %s:%u -> %s (forwarding from %s:%u); %s\n", o.listen_address.c_str(),
+              sockets.listen->local_port(), o.forward_to.c_str(), o.listen_address.c_str(),
+              sockets.forward->local_port(), placement.c_str());
+  std::fflush(stdout);
+
+  const std::int64_t end_ns = o.duration_s > 0
+                                  ? xvert::rt::MonotonicNs() + static_cast<std::int64_t>(o.duration_s * 1e9)
+                                  : std::numeric_limits<std::int64_t>::max();
+  if (const int rc = Relay(down, up, sfd, end_ns); rc != 0) return rc;
+  return Report(o, sockets, down, up, placement);
 }

@@ -54,9 +54,11 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "stop_signal_fd.hpp"
 #include "xvert/link/protocol.hpp"
 #include "xvert/link/udp_transport.hpp"
 #include "xvert/rt/clock.hpp"
@@ -124,21 +126,6 @@ std::string ApplyPlacement(int cpu, int fifo) {
   return placement;
 }
 
-// SIGINT/SIGTERM as a readable fd (no global handler state). Their
-// dispositions are reset to default first: a shell starts background jobs
-// with SIGINT ignored, and an ignored signal never reaches a signalfd, so
-// `kill -INT` from a script would otherwise do nothing.
-int BlockStopSignals() {
-  signal(SIGINT, SIG_DFL);
-  signal(SIGTERM, SIG_DFL);
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  return signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
-}
-
 int RunServer(const Options& o) {
   UdpConfig config;
   config.bind_address = o.bind;
@@ -150,7 +137,7 @@ int RunServer(const Options& o) {
     std::fprintf(stderr, "xvert_udp_pingpong: %s\n", error.c_str());
     return 2;
   }
-  const int sfd = BlockStopSignals();
+  const int sfd = xvert::udp_tools::StopSignalFd();
   const std::string placement = ApplyPlacement(o.cpu, o.fifo);
   std::printf("xvert_udp_pingpong server: %s:%u, %s\n", o.bind.c_str(), udp->local_port(), placement.c_str());
   std::fflush(stdout);
@@ -232,191 +219,250 @@ void PrintLine(const char* name, const Percentiles& p) {
               name, p.count, p.p50_us, p.p90_us, p.p99_us, p.p999_us, p.max_us, p.min_us, p.mean_us);
 }
 
-int RunClient(const Options& o) {
-  UdpConfig config;
-  config.bind_address = o.bind;
-  if (!xvert::link::ParseEndpoint(o.to, &config.peer_address, &config.peer_port)) {
-    std::fprintf(stderr, "xvert_udp_pingpong: --to '%s' is not IPv4 address:port\n", o.to.c_str());
-    return 2;
-  }
-  if (o.size < kHeaderBytes || o.size > kMaxDatagram) {
-    std::fprintf(stderr, "xvert_udp_pingpong: --size %zu out of range %zu..%zu\n", o.size, kHeaderBytes, kMaxDatagram);
-    return 2;
-  }
-  if (!(o.rate_hz > 0 && o.rate_hz <= 100'000)) {
-    std::fprintf(stderr, "xvert_udp_pingpong: --rate %g out of range (0, 100000]\n", o.rate_hz);
-    return 2;
-  }
-  std::string error;
-  auto udp = UdpTransport::Open(config, &error);
-  if (!udp) {
-    std::fprintf(stderr, "xvert_udp_pingpong: %s\n", error.c_str());
-    return 2;
-  }
-  const int sfd = BlockStopSignals();
-  xvert::rt::CpuLatencyRequest dma(o.dma_latency_us);
+// The measuring client: Open() checks the options and opens the socket (2,
+// the reason printed, when it cannot), Run() makes --warmup + --count
+// exchanges at absolute deadlines, then Report() prints the result and
+// writes --samples-out and --json; its exit status is 1 when a reply was
+// lost, 2 when a file cannot be written. Everything the loop touches is
+// allocated before it starts (the sample vectors reserved for --count).
+class Client {
+ public:
+  explicit Client(const Options& o) : o_(o) {}
 
-  // Everything the loop touches is allocated before it starts.
-  std::vector<std::int64_t> rtt_user, rtt_kernel, fc_proc;
-  rtt_user.reserve(o.count);
-  rtt_kernel.reserve(o.count);
-  if (o.fc_protocol) fc_proc.reserve(o.count);
-  std::vector<std::uint8_t> out(o.fc_protocol ? xvert::link::kDownlinkSize : o.size, 0x5A), in(kMaxDatagram);
-  // --fc-protocol: a hover frame at 1 m, the same every time but for seq and
-  // the send time; run_id from the clock, so that each run is a new one.
-  xvert::link::Downlink frame{};
-  frame.run_id = static_cast<std::uint32_t>(xvert::rt::MonotonicNs() / 1000) | 1u;
-  frame.acc_mps2[0] = 9.81f;
-  frame.sonar_m = 1.0f;
-  frame.pd_ref_m = -1.0f;
-  frame.q_ref[0] = frame.q_ref[2] = 0.70710678f;
-  std::vector<Sample> samples;
-  if (!o.samples_out.empty()) samples.reserve(o.count);
-  const std::string placement = ApplyPlacement(o.cpu, o.fifo);
+  int Open() {
+    UdpConfig config;
+    config.bind_address = o_.bind;
+    if (!xvert::link::ParseEndpoint(o_.to, &config.peer_address, &config.peer_port)) {
+      std::fprintf(stderr, "xvert_udp_pingpong: --to '%s' is not IPv4 address:port\n", o_.to.c_str());
+      return 2;
+    }
+    if (o_.size < kHeaderBytes || o_.size > kMaxDatagram) {
+      std::fprintf(stderr, "xvert_udp_pingpong: --size %zu out of range %zu..%zu\n", o_.size, kHeaderBytes,
+                   kMaxDatagram);
+      return 2;
+    }
+    if (!(o_.rate_hz > 0 && o_.rate_hz <= 100'000)) {
+      std::fprintf(stderr, "xvert_udp_pingpong: --rate %g out of range (0, 100000]\n", o_.rate_hz);
+      return 2;
+    }
+    std::string error;
+    udp_ = UdpTransport::Open(config, &error);
+    if (!udp_) {
+      std::fprintf(stderr, "xvert_udp_pingpong: %s\n", error.c_str());
+      return 2;
+    }
+    sfd_ = xvert::udp_tools::StopSignalFd();
+    dma_.emplace(o_.dma_latency_us);
+    Prepare();
+    placement_ = ApplyPlacement(o_.cpu, o_.fifo);
+    return 0;
+  }
 
-  const auto period_ns = static_cast<std::int64_t>(1e9 / o.rate_hz);
-  std::uint64_t lost = 0, late = 0, foreign = 0, send_failed = 0, kernel_stamped = 0;
-  const std::uint64_t total = o.warmup + o.count;
-  const std::int64_t t0 = xvert::rt::MonotonicNs() + 10'000'000;
-  bool interrupted = false;
-  for (std::uint64_t k = 0; k < total && !interrupted; ++k) {
-    const std::int64_t deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
-    xvert::rt::SleepUntilNs(deadline);
-    const std::int64_t t_send = xvert::rt::MonotonicNs();
-    if (o.fc_protocol) {
-      frame.seq = static_cast<std::uint32_t>(k);
-      frame.send_time_ns = static_cast<std::uint64_t>(t_send);
-      xvert::link::EncodeDownlink(frame, out.data(), out.size());
+  void Run() {
+    const auto period_ns = static_cast<std::int64_t>(1e9 / o_.rate_hz);
+    const std::uint64_t total = o_.warmup + o_.count;
+    t0_ = xvert::rt::MonotonicNs() + 10'000'000;
+    for (std::uint64_t k = 0; k < total && !interrupted_; ++k) {
+      const std::int64_t deadline = t0_ + static_cast<std::int64_t>(k) * period_ns;
+      xvert::rt::SleepUntilNs(deadline);
+      const std::int64_t t_send = xvert::rt::MonotonicNs();
+      if (!Send(k, t_send)) {
+        ++send_failed_;
+        continue;
+      }
+      const bool answered = AwaitReply(k, t_send, deadline + period_ns);
+      if (!answered && k >= o_.warmup && !interrupted_) {
+        ++lost_;
+        if (!o_.samples_out.empty()) samples_.push_back({k, t_send - t0_, -1, -1, -1});
+      }
+    }
+  }
+
+  int Report() {
+    Percentiles user = Summarise(&rtt_user_);
+    Percentiles kernel = Summarise(&rtt_kernel_);
+    Percentiles proc = Summarise(&fc_proc_);
+    const auto c = udp_->counters();
+    std::printf("xvert_udp_pingpong client: to %s, %g Hz, %zu B, %" PRIu64 " exchanges (+%" PRIu64
+                " warm-up)%s; client %s\n",
+                o_.to.c_str(), o_.rate_hz, o_.size, o_.count, o_.warmup, interrupted_ ? ", interrupted" : "",
+                placement_.c_str());
+    if (dma_->active()) std::printf("cpu_dma_latency request: %d us\n", dma_->latency_us());
+    if (!dma_->note().empty()) std::printf("%s\n", dma_->note().c_str());
+    PrintLine("rtt_user", user);
+    PrintLine("rtt_kernel", kernel);
+    if (o_.fc_protocol) PrintLine("fc_proc", proc);
+    std::printf("lost %" PRIu64 " late %" PRIu64 " foreign %" PRIu64 " send_failed %" PRIu64 " kernel_stamped %" PRIu64
+                " rejected_source %" PRIu64 " kernel_dropped %" PRIu64 "\n",
+                lost_, late_, foreign_, send_failed_, kernel_stamped_, c.rejected_source, c.kernel_dropped);
+    if (!o_.samples_out.empty() && !WriteSamples()) return 2;
+    if (!o_.json.empty() && !WriteJson(user, kernel, proc)) return 2;
+    return lost_ > 0 ? 1 : 0;
+  }
+
+ private:
+  void Prepare() {
+    rtt_user_.reserve(o_.count);
+    rtt_kernel_.reserve(o_.count);
+    if (o_.fc_protocol) fc_proc_.reserve(o_.count);
+    out_.assign(o_.fc_protocol ? xvert::link::kDownlinkSize : o_.size, 0x5A);
+    in_.resize(kMaxDatagram);
+    // --fc-protocol: a hover frame at 1 m, the same every time but for seq and
+    // the send time; run_id from the clock, so that each run is a new one.
+    frame_.run_id = static_cast<std::uint32_t>(xvert::rt::MonotonicNs() / 1000) | 1u;
+    frame_.acc_mps2[0] = 9.81f;
+    frame_.sonar_m = 1.0f;
+    frame_.pd_ref_m = -1.0f;
+    frame_.q_ref[0] = frame_.q_ref[2] = 0.70710678f;
+    if (!o_.samples_out.empty()) samples_.reserve(o_.count);
+  }
+
+  // Exchange k's datagram, stamped t_send; false when the send failed.
+  bool Send(std::uint64_t k, std::int64_t t_send) {
+    if (o_.fc_protocol) {
+      frame_.seq = static_cast<std::uint32_t>(k);
+      frame_.send_time_ns = static_cast<std::uint64_t>(t_send);
+      xvert::link::EncodeDownlink(frame_, out_.data(), out_.size());
     } else {
-      std::memcpy(out.data(), &k, sizeof k);
-      std::memcpy(out.data() + 8, &t_send, sizeof t_send);
+      std::memcpy(out_.data(), &k, sizeof k);
+      std::memcpy(out_.data() + 8, &t_send, sizeof t_send);
     }
-    if (!udp->Send(out.data(), out.size())) {
-      ++send_failed;
-      continue;
-    }
-    const std::int64_t next_deadline = deadline + period_ns;
-    bool answered = false;
-    while (!answered) {
+    return udp_->Send(out_.data(), out_.size());
+  }
+
+  // Waits until next_deadline for exchange k's reply (others are late or
+  // foreign); true when it came. A stop signal sets interrupted_.
+  bool AwaitReply(std::uint64_t k, std::int64_t t_send, std::int64_t next_deadline) {
+    for (;;) {
       UdpTransport::Datagram d;
-      if (udp->Receive(in.data(), in.size(), &d)) {
-        const std::int64_t t_user = xvert::rt::MonotonicNs();
-        std::uint64_t seq = 0;
-        std::int64_t proc_ns = 0;
-        if (o.fc_protocol) {
-          xvert::link::Uplink u{};
-          if (d.truncated || xvert::link::DecodeUplink(in.data(), d.len, &u) != xvert::link::DecodeError::kOk ||
-              u.run_id != frame.run_id) {
-            ++foreign;
-            continue;
-          }
-          seq = u.echo_seq;
-          proc_ns = u.fc_proc_ns;
-        } else {
-          if (d.len < kHeaderBytes) {
-            ++foreign;
-            continue;
-          }
-          std::memcpy(&seq, in.data(), sizeof seq);
-        }
-        if (seq != (o.fc_protocol ? k & 0xFFFFFFFFu : k)) {
-          if (seq < k) {
-            ++late;
-          } else {
-            ++foreign;
-          }
-          continue;
-        }
-        answered = true;
-        if (k >= o.warmup) {
-          rtt_user.push_back(t_user - t_send);
-          if (o.fc_protocol) fc_proc.push_back(proc_ns);
-          if (d.kernel_timestamp) {
-            ++kernel_stamped;
-            rtt_kernel.push_back(d.rx_mono_ns - t_send);
-          }
-          if (!o.samples_out.empty()) {
-            samples.push_back({k, t_send - t0, t_user - t_send, d.kernel_timestamp ? d.rx_mono_ns - t_send : -1,
-                               o.fc_protocol ? proc_ns : -1});
-          }
-        }
+      if (udp_->Receive(in_.data(), in_.size(), &d)) {
+        if (OnDatagram(k, t_send, d)) return true;
         continue;
       }
       const std::int64_t remaining = next_deadline - xvert::rt::MonotonicNs();
-      if (remaining <= 0) break;
-      pollfd fds[2] = {{udp->fd(), POLLIN, 0}, {sfd, POLLIN, 0}};
+      if (remaining <= 0) return false;
+      pollfd fds[2] = {{udp_->fd(), POLLIN, 0}, {sfd_, POLLIN, 0}};
       const timespec ts = xvert::rt::NsToTimespec(remaining);
       if (ppoll(fds, 2, &ts, nullptr) > 0 && fds[1].revents != 0) {
-        interrupted = true;
-        break;
+        interrupted_ = true;
+        return false;
       }
-    }
-    if (!answered && k >= o.warmup && !interrupted) {
-      ++lost;
-      if (!o.samples_out.empty()) samples.push_back({k, t_send - t0, -1, -1, -1});
     }
   }
 
-  Percentiles user = Summarise(&rtt_user);
-  Percentiles kernel = Summarise(&rtt_kernel);
-  Percentiles proc = Summarise(&fc_proc);
-  const auto c = udp->counters();
-  std::printf("xvert_udp_pingpong client: to %s, %g Hz, %zu B, %" PRIu64 " exchanges (+%" PRIu64
-              " warm-up)%s; client %s\n",
-              o.to.c_str(), o.rate_hz, o.size, o.count, o.warmup, interrupted ? ", interrupted" : "",
-              placement.c_str());
-  if (dma.active()) std::printf("cpu_dma_latency request: %d us\n", dma.latency_us());
-  if (!dma.note().empty()) std::printf("%s\n", dma.note().c_str());
-  PrintLine("rtt_user", user);
-  PrintLine("rtt_kernel", kernel);
-  if (o.fc_protocol) PrintLine("fc_proc", proc);
-  std::printf("lost %" PRIu64 " late %" PRIu64 " foreign %" PRIu64 " send_failed %" PRIu64 " kernel_stamped %" PRIu64
-              " rejected_source %" PRIu64 " kernel_dropped %" PRIu64 "\n",
-              lost, late, foreign, send_failed, kernel_stamped, c.rejected_source, c.kernel_dropped);
+  // One datagram while exchange k waits: true when it is k's reply (then
+  // recorded, past the warm-up).
+  bool OnDatagram(std::uint64_t k, std::int64_t t_send, const UdpTransport::Datagram& d) {
+    const std::int64_t t_user = xvert::rt::MonotonicNs();
+    std::uint64_t seq = 0;
+    std::int64_t proc_ns = 0;
+    if (o_.fc_protocol) {
+      xvert::link::Uplink u{};
+      if (d.truncated || xvert::link::DecodeUplink(in_.data(), d.len, &u) != xvert::link::DecodeError::kOk ||
+          u.run_id != frame_.run_id) {
+        ++foreign_;
+        return false;
+      }
+      seq = u.echo_seq;
+      proc_ns = u.fc_proc_ns;
+    } else {
+      if (d.len < kHeaderBytes) {
+        ++foreign_;
+        return false;
+      }
+      std::memcpy(&seq, in_.data(), sizeof seq);
+    }
+    if (seq != (o_.fc_protocol ? k & 0xFFFFFFFFu : k)) {
+      if (seq < k) {
+        ++late_;
+      } else {
+        ++foreign_;
+      }
+      return false;
+    }
+    if (k >= o_.warmup) Record(k, t_send, t_user, proc_ns, d);
+    return true;
+  }
 
-  if (!o.samples_out.empty()) {
-    std::FILE* f = std::fopen(o.samples_out.c_str(), "w");
+  void Record(std::uint64_t k, std::int64_t t_send, std::int64_t t_user, std::int64_t proc_ns,
+              const UdpTransport::Datagram& d) {
+    rtt_user_.push_back(t_user - t_send);
+    if (o_.fc_protocol) fc_proc_.push_back(proc_ns);
+    if (d.kernel_timestamp) {
+      ++kernel_stamped_;
+      rtt_kernel_.push_back(d.rx_mono_ns - t_send);
+    }
+    if (!o_.samples_out.empty()) {
+      samples_.push_back({k, t_send - t0_, t_user - t_send, d.kernel_timestamp ? d.rx_mono_ns - t_send : -1,
+                          o_.fc_protocol ? proc_ns : -1});
+    }
+  }
+
+  bool WriteSamples() const {
+    std::FILE* f = std::fopen(o_.samples_out.c_str(), "w");
     if (f == nullptr) {
-      std::fprintf(stderr, "xvert_udp_pingpong: cannot write --samples-out %s\n", o.samples_out.c_str());
-      return 2;
+      std::fprintf(stderr, "xvert_udp_pingpong: cannot write --samples-out %s\n", o_.samples_out.c_str());
+      return false;
     }
     std::fprintf(f, "seq,send_offset_ns,rtt_user_ns,rtt_kernel_ns,fc_proc_ns\n");
-    for (const Sample& x : samples) {
+    for (const Sample& x : samples_) {
       std::fprintf(f, "%" PRIu64 ",%" PRId64 ",%" PRId64 ",%" PRId64 ",%" PRId64 "\n", x.seq, x.send_offset_ns,
                    x.rtt_user_ns, x.rtt_kernel_ns, x.fc_proc_ns);
     }
     std::fclose(f);
+    return true;
   }
-  if (!o.json.empty()) {
+
+  bool WriteJson(const Percentiles& user, const Percentiles& kernel, const Percentiles& proc) const {
     char head[512];
     std::snprintf(head, sizeof head,
                   "{\"tool\": \"xvert_udp_pingpong\", \"to\": \"%s\", \"rate_hz\": %g, \"size_bytes\": %zu, "
                   "\"count\": %" PRIu64 ", \"warmup\": %" PRIu64 ", \"cpu\": %d, \"fifo_priority\": %d, "
                   "\"dma_latency_us\": %d, ",
-                  JsonEscape(o.to).c_str(), o.rate_hz, o.size, o.count, o.warmup, o.cpu, o.fifo,
-                  dma.active() ? dma.latency_us() : -1);
+                  JsonEscape(o_.to).c_str(), o_.rate_hz, o_.size, o_.count, o_.warmup, o_.cpu, o_.fifo,
+                  dma_->active() ? dma_->latency_us() : -1);
     char tail[512];
     std::snprintf(tail, sizeof tail,
                   ", \"lost\": %" PRIu64 ", \"late\": %" PRIu64 ", \"foreign\": %" PRIu64 ", \"send_failed\": %" PRIu64
                   ", \"kernel_stamped\": %" PRIu64 ", \"interrupted\": %s}\n",
-                  lost, late, foreign, send_failed, kernel_stamped, interrupted ? "true" : "false");
-    const std::string json = std::string(head) + "\"placement\": \"" + JsonEscape(placement) +
+                  lost_, late_, foreign_, send_failed_, kernel_stamped_, interrupted_ ? "true" : "false");
+    const std::string json = std::string(head) + "\"placement\": \"" + JsonEscape(placement_) +
                              "\", \"rtt_user_us\": " + PercentilesJson(user) +
                              ", \"rtt_kernel_us\": " + PercentilesJson(kernel) +
-                             (o.fc_protocol ? ", \"fc_protocol\": true, \"fc_proc_us\": " + PercentilesJson(proc) : "") +
+                             (o_.fc_protocol ? ", \"fc_protocol\": true, \"fc_proc_us\": " + PercentilesJson(proc) : "") +
                              tail;
-    if (o.json == "-") {
+    if (o_.json == "-") {
       std::fputs(json.c_str(), stdout);
-    } else {
-      std::ofstream f(o.json);
-      f << json;
-      if (!f) {
-        std::fprintf(stderr, "xvert_udp_pingpong: cannot write --json %s\n", o.json.c_str());
-        return 2;
-      }
+      return true;
     }
+    std::ofstream f(o_.json);
+    f << json;
+    if (!f) {
+      std::fprintf(stderr, "xvert_udp_pingpong: cannot write --json %s\n", o_.json.c_str());
+      return false;
+    }
+    return true;
   }
-  return lost > 0 ? 1 : 0;
+
+  const Options& o_;
+  std::unique_ptr<UdpTransport> udp_;
+  int sfd_ = -1;
+  std::optional<xvert::rt::CpuLatencyRequest> dma_;  // from Open() on
+  std::string placement_;
+  std::vector<std::int64_t> rtt_user_, rtt_kernel_, fc_proc_;
+  std::vector<std::uint8_t> out_, in_;
+  xvert::link::Downlink frame_{};
+  std::vector<Sample> samples_;
+  std::int64_t t0_ = 0;
+  std::uint64_t lost_ = 0, late_ = 0, foreign_ = 0, send_failed_ = 0, kernel_stamped_ = 0;
+  bool interrupted_ = false;
+};
+
+int RunClient(const Options& o) {
+  Client client(o);
+  if (const int rc = client.Open(); rc != 0) return rc;
+  client.Run();
+  return client.Report();
 }
 
 }  // namespace
