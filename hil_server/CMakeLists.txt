@@ -37,7 +37,7 @@ target_include_directories(xvert_monitor PUBLIC include)
 target_link_libraries(xvert_monitor PUBLIC xvert_msgs PRIVATE xvert_rt)
 target_compile_options(xvert_monitor PRIVATE ${XVERT_WARNINGS})
 
-add_executable(xvert_listen apps/xvert_listen.cpp)
+add_executable(xvert_listen apps/xvert_listen.cpp apps/fastdds_log.cpp)
 target_link_libraries(xvert_listen PRIVATE xvert_dds xvert_rt xvert_rig_config CLI11::CLI11)
 target_compile_definitions(xvert_listen PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(xvert_dds_ping apps/xvert_dds_ping.cpp)
@@ -58,7 +58,7 @@ add_dependencies(xvert_hil_tune xvert_gen_fc_params)
 add_executable(xvert_can_replay apps/xvert_can_replay.cpp)
 target_link_libraries(xvert_can_replay PRIVATE xvert_hil CLI11::CLI11)
 
-add_executable(xvert_hil_monitor apps/xvert_hil_monitor.cpp)
+add_executable(xvert_hil_monitor apps/xvert_hil_monitor.cpp apps/observer_dds.cpp apps/fastdds_log.cpp)
 target_link_libraries(xvert_hil_monitor PRIVATE xvert_monitor xvert_rig_config xvert_rt CLI11::CLI11 Threads::Threads)
 target_compile_definitions(xvert_hil_monitor PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -48,7 +48,7 @@ if(websocketpp_FOUND AND nlohmann_json_FOUND AND XVERT_ASIO_INCLUDE_DIR)
   set_target_properties(xvert_foxglove_ws PROPERTIES CXX_STANDARD 17)
   target_compile_options(xvert_foxglove_ws PRIVATE ${XVERT_WARNINGS})
 
-  add_executable(xvert_foxglove_bridge apps/xvert_foxglove_bridge.cpp)
+  add_executable(xvert_foxglove_bridge apps/xvert_foxglove_bridge.cpp apps/observer_dds.cpp apps/fastdds_log.cpp)
   target_link_libraries(xvert_foxglove_bridge PRIVATE xvert_foxglove_ws xvert_mcap_rec xvert_monitor xvert_dds
                         xvert_rig_config xvert_rt CLI11::CLI11)
   target_compile_options(xvert_foxglove_bridge PRIVATE ${XVERT_WARNINGS})

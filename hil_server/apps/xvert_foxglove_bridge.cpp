@@ -46,8 +46,6 @@
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
-#include <fastdds/dds/log/Log.hpp>
-#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -55,20 +53,21 @@
 #include <type_traits>
 #include <vector>
 
+#include "fastdds_log.hpp"
+#include "observer_dds.hpp"
 #include "xvert/dds/participant.hpp"
 #include "xvert/hil/attitude_error.hpp"
 #include "xvert/hil/foxglove_ws.hpp"
 #include "xvert/hil/mcap_recorder.hpp"  // RigIdlText
 #include "xvert/hil/monitor.hpp"
 #include "xvert/msg/topics.hpp"
-#include "xvert/rig/rig_config.hpp"
-#include "xvert/rig/security_flags.hpp"
 #include "xvert/rt/run_metadata.hpp"  // JsonQuote
 #include "xvert/rt/stop_signal.hpp"
 
 namespace {
 
 using namespace xvert;  // in a .cpp only
+namespace observer = xvert::hil::observer;
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 constexpr std::int64_t kPollNs = 2'000'000;  // readers drained every 2 ms
@@ -190,66 +189,198 @@ std::string TakenJson(const std::array<std::uint64_t, hil::kMonTopics>& taken) {
   return json + "}";
 }
 
+struct BridgeOptions {
+  observer::ObserverOptions dds;
+  std::string report_path, address = "0.0.0.0";
+  int port = 8765;
+  double duration_s = 0.0, queue_kb = 1024.0, sndbuf_kb = 0.0;
+};
+
+void DeclareOptions(CLI::App& app, BridgeOptions* o) {
+  observer::DeclareRigOptions(app, XVERT_SOURCE_DIR,
+                              "every rig of the domain, found through DDS discovery, under /<rig>/<topic>", &o->dds);
+  app.add_option("--address", o->address, "address to listen on");
+  app.add_option("--port", o->port, "TCP port (0: any free one, printed)")->check(CLI::Range(0, 65535));
+  app.add_option("--client-queue-kb", o->queue_kb, "per client: frames are dropped while this much is queued for it")
+      ->check(CLI::Range(1.0, 1048576.0));
+  app.add_option("--sndbuf-kb", o->sndbuf_kb, "per client SO_SNDBUF [KiB] (0: the system's)")
+      ->check(CLI::Range(0.0, 65536.0));
+  app.add_option("--duration", o->duration_s, "stop after S seconds (0: until SIGINT or SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--report-json", o->report_path, "at exit: the clients (sent, dropped), samples taken, CPU");
+  observer::DeclareTransportOptions(app, &o->dds);
+}
+
+// The bridge's run: Start() makes the feeds of one rig (without --all) and
+// the WebSocket server with their channels (false, the reason printed,
+// when either fails), Run() drains every feed every 2 ms until stop or
+// --duration (with --all looking for new rigs every 100 ms, each advertised
+// as it is found), then Report() prints the summary line and writes
+// --report-json (1 when it cannot be written).
+class FoxgloveRun {
+ public:
+  FoxgloveRun(const BridgeOptions& o, const dds::DdsConfig& cfg, dds::Participant& participant)
+      : o_(o), cfg_(cfg), participant_(participant), server_(ServerOptionsOf(o)) {}
+
+  bool Start() {
+    std::string err;
+    std::vector<hil::foxglove::Channel> channels;
+    if (!o_.dds.all) {
+      auto f = std::make_unique<RigFeed>();
+      f->partition = cfg_.partition;
+      if (!f->Open(participant_, "", &err)) {
+        std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
+        return false;
+      }
+      channels = f->Channels();
+      feeds_.push_back(std::move(f));
+    }
+    if (!server_.Start(channels, &err)) {
+      std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
+      return false;
+    }
+    if (o_.dds.all)
+      std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (every rig of domain %d)\n", o_.address.c_str(),
+                   unsigned(server_.port()), cfg_.domain_id);
+    else
+      std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (partition %s, domain %d)\n", o_.address.c_str(),
+                   unsigned(server_.port()), cfg_.partition.c_str(), cfg_.domain_id);
+    return true;
+  }
+
+  void Run(const std::atomic<bool>& stop) {
+    Bridge b;
+    b.server = &server_;
+    b.mono_to_unix_ns = ClockNs(CLOCK_REALTIME) - ClockNs(CLOCK_MONOTONIC);
+    const std::int64_t start = ClockNs(CLOCK_MONOTONIC);
+    const double cpu0 = CpuSeconds();
+    const std::int64_t end = o_.duration_s > 0.0 ? start + static_cast<std::int64_t>(o_.duration_s * 1e9) : INT64_MAX;
+    const auto drain = [&] {
+      for (auto& f : feeds_) b.DrainAll(*f);
+    };
+    std::int64_t next_discovery = start;
+    while (!stop.load() && ClockNs(CLOCK_MONOTONIC) < end) {
+      if (o_.dds.all && ClockNs(CLOCK_MONOTONIC) >= next_discovery) {
+        Discover();
+        next_discovery = ClockNs(CLOCK_MONOTONIC) + 100'000'000;
+      }
+      drain();
+      const timespec ts{0, kPollNs};
+      nanosleep(&ts, nullptr);
+    }
+    drain();
+    wall_s_ = double(ClockNs(CLOCK_MONOTONIC) - start) * 1e-9;
+    cpu_s_ = CpuSeconds() - cpu0;
+    server_.Stop();
+  }
+
+  int Report() const {
+    const std::vector<hil::foxglove::ClientStats> clients = server_.Clients();
+    const std::string json = ReportJson(clients);
+    std::fprintf(stderr, "xvert_foxglove_bridge: %" PRIu64 " messages published to %zu client(s) in %.1f s, CPU %.1f %%\n",
+                 server_.published(), clients.size(), wall_s_, wall_s_ > 0 ? 100.0 * cpu_s_ / wall_s_ : 0.0);
+    if (!o_.report_path.empty()) {
+      std::ofstream f(o_.report_path);
+      f << json;
+      if (!f) {
+        std::fprintf(stderr, "xvert_foxglove_bridge: %s: cannot write\n", o_.report_path.c_str());
+        return 1;
+      }
+    }
+    return 0;
+  }
+
+ private:
+  static hil::foxglove::ServerOptions ServerOptionsOf(const BridgeOptions& o) {
+    hil::foxglove::ServerOptions so;
+    so.address = o.address;
+    so.port = static_cast<std::uint16_t>(o.port);
+    so.client_queue_bytes = static_cast<std::uint64_t>(o.queue_kb * 1024.0);
+    so.socket_send_buffer_bytes = static_cast<int>(o.sndbuf_kb * 1024.0);
+    return so;
+  }
+
+  // --all: a new rig's readers and channels as soon as DDS discovery shows
+  // one (the monitor's rule, hil::IdentifyRig).
+  void Discover() {
+    const auto known = [&](const std::string& p) {
+      return std::any_of(feeds_.begin(), feeds_.end(), [&](const auto& f) { return f->partition == p; });
+    };
+    observer::ForEachNewRig(participant_, known, [&](const std::string& p, const hil::RigIdentity& id) {
+      auto f = std::make_unique<RigFeed>();
+      f->partition = p;
+      f->label = hil::LabRigLabel(id, p, labels_);
+      f->base = kChannelsPerRig * static_cast<std::uint32_t>(feeds_.size());
+      std::string err;
+      if (!f->Open(participant_, p, &err)) {
+        std::fprintf(stderr, "xvert_foxglove_bridge: rig in partition '%s': %s\n", p.c_str(), err.c_str());
+        return;
+      }
+      server_.Advertise(f->Channels());
+      std::fprintf(stderr, "xvert_foxglove_bridge: rig '%s' (partition %s) on /%s/...\n", id.name.c_str(), p.c_str(),
+                   f->label.c_str());
+      labels_.push_back(f->label);
+      feeds_.push_back(std::move(f));
+    });
+  }
+
+  // --report-json: what was published, the samples taken (in all and per
+  // rig), the clients, the CPU and wall time.
+  std::string ReportJson(const std::vector<hil::foxglove::ClientStats>& clients) const {
+    std::array<std::uint64_t, hil::kMonTopics> taken{};
+    std::uint64_t attitude_errors = 0;
+    std::string rigs_json;
+    for (const auto& f : feeds_) {
+      for (std::size_t i = 0; i < hil::kMonTopics; ++i) taken[i] += f->taken[i];
+      attitude_errors += f->attitude_errors;
+      rigs_json += std::string(rigs_json.empty() ? "" : ",") + "\n    {\"label\": " + rt::JsonQuote(f->label) +
+                   ", \"partition\": " + rt::JsonQuote(f->partition) + ", \"first_channel\": " +
+                   std::to_string(f->base + 1) + ", \"taken\": " + TakenJson(f->taken) +
+                   ", \"attitude_errors\": " + std::to_string(f->attitude_errors) + "}";
+    }
+    std::string json = "{\n  \"published\": " + std::to_string(server_.published()) + ",\n  \"taken\": " +
+                       TakenJson(taken) + ",\n  \"rigs\": [" + rigs_json + "\n  ],\n  \"attitude_errors\": " +
+                       std::to_string(attitude_errors) + ",\n  \"clients\": [";
+    for (std::size_t i = 0; i < clients.size(); ++i) {
+      const auto& c = clients[i];
+      json += std::string(i ? "," : "") + "\n    {\"id\": " + std::to_string(c.id) + ", \"remote\": \"" + c.remote +
+              "\", \"messages_sent\": " + std::to_string(c.messages_sent) +
+              ", \"messages_dropped\": " + std::to_string(c.messages_dropped) +
+              ", \"bytes_sent\": " + std::to_string(c.bytes_sent) +
+              ", \"max_queued_bytes\": " + std::to_string(c.max_queued_bytes) +
+              ", \"subscribes\": " + std::to_string(c.subscribes) +
+              ", \"unsubscribes\": " + std::to_string(c.unsubscribes) + "}";
+    }
+    char tail[128];
+    std::snprintf(tail, sizeof tail, "\n  ],\n  \"cpu_seconds\": %.3f,\n  \"wall_seconds\": %.3f\n}\n", cpu_s_, wall_s_);
+    return json + tail;
+  }
+
+  const BridgeOptions& o_;
+  const dds::DdsConfig& cfg_;
+  dds::Participant& participant_;
+  hil::foxglove::Server server_;
+  std::vector<std::unique_ptr<RigFeed>> feeds_;  // one rig, or with --all every rig found so far
+  std::vector<std::string> labels_;
+  double wall_s_ = 0.0, cpu_s_ = 0.0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Serve the rig's DDS topics over the Foxglove WebSocket protocol"};
-  std::string rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
-  std::string partition, qos, report_path, address = "0.0.0.0";
-  int domain = -1, port = 8765;
-  bool no_shm = false, all = false;
-  double duration_s = 0.0, queue_kb = 1024.0, sndbuf_kb = 0.0;
-  std::vector<std::string> peers;
-  app.add_option("--rig", rig_path, "rig settings: the default domain, partition, QoS file, transports");
-  app.add_option("--domain", domain, "override the rig's DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--partition", partition, "override the rig's DDS partition");
-  app.add_flag("--all", all, "every rig of the domain, found through DDS discovery, under /<rig>/<topic>");
-  app.add_option("--qos", qos, "Fast DDS XML profiles (default: the rig's)");
-  app.add_option("--address", address, "address to listen on");
-  app.add_option("--port", port, "TCP port (0: any free one, printed)")->check(CLI::Range(0, 65535));
-  app.add_option("--client-queue-kb", queue_kb, "per client: frames are dropped while this much is queued for it")
-      ->check(CLI::Range(1.0, 1048576.0));
-  app.add_option("--sndbuf-kb", sndbuf_kb, "per client SO_SNDBUF [KiB] (0: the system's)")->check(CLI::Range(0.0, 65536.0));
-  app.add_option("--duration", duration_s, "stop after S seconds (0: until SIGINT or SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--report-json", report_path, "at exit: the clients (sent, dropped), samples taken, CPU");
-  app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS (no shared memory, no data sharing)");
-  bool no_security = false;
-  std::string security_dir;
-  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
-  app.add_option("--peer", peers, "DDS unicast discovery peer, ip or ip:port (repeatable)");
+  BridgeOptions o;
+  DeclareOptions(app, &o);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-
   dds::DdsConfig cfg;
-  try {
-    // The rig's DDS settings, each overridden by its flag when given; an
-    // explicit --partition, even an empty one, is taken as given (and
-    // refused below when it is not a plain name).
-    const xvert::rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {},
-        .no_security = no_security, .security_dir = security_dir, .security_role = "monitor"};
-    xvert::rig::ApplyRigDds(xvert::rig::LoadRig(rig_path), flags, &cfg);
-    if (app.count("--partition") > 0) cfg.partition = partition;
-    if (const std::string why = dds::PartitionError(cfg.partition); !why.empty())
-      throw std::runtime_error((app.count("--partition") > 0 ? std::string("--partition") : rig_path) + ": " + why);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", e.what());
-    return 2;
-  }
+  if (!observer::LoadObserverDds(app, o.dds, "xvert_foxglove_bridge", &cfg)) return 2;
   cfg.participant_name = "xvert_foxglove_bridge";
-  cfg.rig_name.clear();  // an observer: it announces no rig
-  cfg.track_discovery = all;
-  {
-    namespace fl = eprosima::fastdds::dds;
-    fl::Log::ClearConsumers();
-    auto to_stderr = std::make_unique<fl::StdoutErrConsumer>();
-    to_stderr->stderr_threshold(fl::Log::Kind::Info);
-    fl::Log::RegisterConsumer(std::move(to_stderr));
-  }
+  cfg.track_discovery = o.dds.all;
+  observer::FastDdsLogToStderr();
   const std::atomic<bool>& stop = rt::InstallStopSignalHandlers();
 
   std::string err;
@@ -258,124 +389,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
     return 2;
   }
-  std::vector<std::unique_ptr<RigFeed>> feeds;  // one rig, or with --all every rig found so far
-  std::vector<hil::foxglove::Channel> channels;
-  if (!all) {
-    auto f = std::make_unique<RigFeed>();
-    f->partition = cfg.partition;
-    if (!f->Open(*participant, "", &err)) {
-      std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
-      return 2;
-    }
-    channels = f->Channels();
-    feeds.push_back(std::move(f));
-  }
-
-  hil::foxglove::ServerOptions so;
-  so.address = address;
-  so.port = static_cast<std::uint16_t>(port);
-  so.client_queue_bytes = static_cast<std::uint64_t>(queue_kb * 1024.0);
-  so.socket_send_buffer_bytes = static_cast<int>(sndbuf_kb * 1024.0);
-  hil::foxglove::Server server(so);
-  if (!server.Start(channels, &err)) {
-    std::fprintf(stderr, "xvert_foxglove_bridge: %s\n", err.c_str());
-    return 2;
-  }
-  if (all)
-    std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (every rig of domain %d)\n", address.c_str(),
-                 unsigned(server.port()), cfg.domain_id);
-  else
-    std::fprintf(stderr, "xvert_foxglove_bridge: ws://%s:%u (partition %s, domain %d)\n", address.c_str(),
-                 unsigned(server.port()), cfg.partition.c_str(), cfg.domain_id);
-
-  // --all: a new rig's readers and channels as soon as DDS discovery shows
-  // one (the monitor's rule, hil::IdentifyRig), checked every 100 ms.
-  std::vector<std::string> labels;
-  auto discover = [&] {
-    for (const std::string& p : participant->DiscoveredPartitions()) {
-      if (!dds::PartitionError(p).empty()) continue;  // one we cannot join (a wildcard, the default one)
-      if (std::any_of(feeds.begin(), feeds.end(), [&](const auto& f) { return f->partition == p; })) continue;
-      std::vector<hil::PeerInfo> in_partition;
-      for (const dds::DiscoveredParticipant& d : participant->Discovered(p))
-        in_partition.push_back({d.name, d.guid_prefix, d.rig, d.writes, d.reads});
-      const hil::RigIdentity id = hil::IdentifyRig(in_partition);
-      if (!id.is_rig) continue;
-      auto f = std::make_unique<RigFeed>();
-      f->partition = p;
-      f->label = hil::LabRigLabel(id, p, labels);
-      f->base = kChannelsPerRig * static_cast<std::uint32_t>(feeds.size());
-      if (!f->Open(*participant, p, &err)) {
-        std::fprintf(stderr, "xvert_foxglove_bridge: rig in partition '%s': %s\n", p.c_str(), err.c_str());
-        continue;
-      }
-      server.Advertise(f->Channels());
-      std::fprintf(stderr, "xvert_foxglove_bridge: rig '%s' (partition %s) on /%s/...\n", id.name.c_str(), p.c_str(),
-                   f->label.c_str());
-      labels.push_back(f->label);
-      feeds.push_back(std::move(f));
-    }
-  };
-
-  Bridge b;
-  b.server = &server;
-  b.mono_to_unix_ns = ClockNs(CLOCK_REALTIME) - ClockNs(CLOCK_MONOTONIC);
-  const std::int64_t start = ClockNs(CLOCK_MONOTONIC);
-  const double cpu0 = CpuSeconds();
-  const std::int64_t end = duration_s > 0.0 ? start + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
-  auto drain = [&] {
-    for (auto& f : feeds) b.DrainAll(*f);
-  };
-  std::int64_t next_discovery = start;
-  while (!stop.load() && ClockNs(CLOCK_MONOTONIC) < end) {
-    if (all && ClockNs(CLOCK_MONOTONIC) >= next_discovery) {
-      discover();
-      next_discovery = ClockNs(CLOCK_MONOTONIC) + 100'000'000;
-    }
-    drain();
-    const timespec ts{0, kPollNs};
-    nanosleep(&ts, nullptr);
-  }
-  drain();
-  const double wall = double(ClockNs(CLOCK_MONOTONIC) - start) * 1e-9, cpu = CpuSeconds() - cpu0;
-  server.Stop();
-
-  std::array<std::uint64_t, hil::kMonTopics> taken{};
-  std::uint64_t attitude_errors = 0;
-  std::string rigs_json;
-  for (const auto& f : feeds) {
-    for (std::size_t i = 0; i < hil::kMonTopics; ++i) taken[i] += f->taken[i];
-    attitude_errors += f->attitude_errors;
-    rigs_json += std::string(rigs_json.empty() ? "" : ",") + "\n    {\"label\": " + rt::JsonQuote(f->label) +
-                 ", \"partition\": " + rt::JsonQuote(f->partition) + ", \"first_channel\": " +
-                 std::to_string(f->base + 1) + ", \"taken\": " + TakenJson(f->taken) +
-                 ", \"attitude_errors\": " + std::to_string(f->attitude_errors) + "}";
-  }
-  std::string json = "{\n  \"published\": " + std::to_string(server.published()) + ",\n  \"taken\": " +
-                     TakenJson(taken) + ",\n  \"rigs\": [" + rigs_json + "\n  ],\n  \"attitude_errors\": " +
-                     std::to_string(attitude_errors) + ",\n  \"clients\": [";
-  const auto clients = server.Clients();
-  for (std::size_t i = 0; i < clients.size(); ++i) {
-    const auto& c = clients[i];
-    json += std::string(i ? "," : "") + "\n    {\"id\": " + std::to_string(c.id) + ", \"remote\": \"" + c.remote +
-            "\", \"messages_sent\": " + std::to_string(c.messages_sent) +
-            ", \"messages_dropped\": " + std::to_string(c.messages_dropped) +
-            ", \"bytes_sent\": " + std::to_string(c.bytes_sent) +
-            ", \"max_queued_bytes\": " + std::to_string(c.max_queued_bytes) +
-            ", \"subscribes\": " + std::to_string(c.subscribes) + ", \"unsubscribes\": " + std::to_string(c.unsubscribes) +
-            "}";
-  }
-  char tail[128];
-  std::snprintf(tail, sizeof tail, "\n  ],\n  \"cpu_seconds\": %.3f,\n  \"wall_seconds\": %.3f\n}\n", cpu, wall);
-  json += tail;
-  std::fprintf(stderr, "xvert_foxglove_bridge: %" PRIu64 " messages published to %zu client(s) in %.1f s, CPU %.1f %%\n",
-               server.published(), clients.size(), wall, wall > 0 ? 100.0 * cpu / wall : 0.0);
-  if (!report_path.empty()) {
-    std::ofstream f(report_path);
-    f << json;
-    if (!f) {
-      std::fprintf(stderr, "xvert_foxglove_bridge: %s: cannot write\n", report_path.c_str());
-      return 1;
-    }
-  }
-  return 0;
+  FoxgloveRun run(o, cfg, *participant);
+  if (!run.Start()) return 2;
+  run.Run(stop);
+  return run.Report();
 }

@@ -50,27 +50,25 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
-#include <fastdds/dds/log/Log.hpp>
-#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <memory>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "fastdds_log.hpp"
+#include "observer_dds.hpp"
 #include "xvert/dds/participant.hpp"
 #include "xvert/hil/mcap_recorder.hpp"
 #include "xvert/hil/monitor.hpp"
 #include "xvert/hil/monitor_csv.hpp"
 #include "xvert/msg/topics.hpp"
-#include "xvert/rig/rig_config.hpp"
-#include "xvert/rig/security_flags.hpp"
 #include "xvert/rt/stop_signal.hpp"
 
 namespace {
 
 using namespace xvert;  // in a .cpp only
+namespace observer = xvert::hil::observer;
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 constexpr std::int64_t kPollNs = 10'000'000;      // readers drained every 10 ms
@@ -212,13 +210,6 @@ bool MakeReaders(dds::Participant& p, const std::string& partition, Readers* r, 
   return r->link_stats != nullptr;
 }
 
-std::vector<hil::PeerInfo> Peers(const dds::Participant& p, const std::string& partition) {
-  std::vector<hil::PeerInfo> out;
-  for (const dds::DiscoveredParticipant& d : p.Discovered(partition))
-    out.push_back({d.name, d.guid_prefix, d.rig, d.writes, d.reads});
-  return out;
-}
-
 // One rig watched: its partition and name, its readers, its figures.
 struct RigWatch {
   hil::MonitorContext ctx;
@@ -263,251 +254,91 @@ bool SilenceChanged(const hil::SourceVerdict& before, const hil::SourceVerdict& 
   return (before.state == hil::Liveness::kSilent) != (now.state == hil::Liveness::kSilent);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"Monitor a running xvert rig from its DDS topics (rates, link, loop, attitude, who is connected)"};
-  std::string rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
-  std::string partition, record_dir, qos, mcap_path, latency_log;
-  int domain = -1;
-  bool json = false, no_shm = false, all = false;
+struct MonitorOptions {
+  observer::ObserverOptions dds;
+  std::string record_dir, mcap_path, latency_log;
+  bool json = false;
   double mcap_max_mb = 0.0, mcap_max_s = 0.0;
   double duration_s = 0.0, fc_silent_ms = 250.0;
-  std::vector<std::string> peers;
-  app.add_option("--rig", rig_path, "rig settings: the default domain, partition, QoS file, transports");
-  app.add_option("--domain", domain, "override the rig's DDS domain")->check(CLI::Range(0, 232));
-  app.add_option("--partition", partition, "override the rig's DDS partition");
-  app.add_flag("--all", all, "every rig of the domain (found through DDS discovery), one line (or JSON object) per rig");
-  app.add_option("--qos", qos, "Fast DDS XML profiles (default: the rig's)");
-  app.add_flag("--json", json, "one JSON object per line, once a second (and at once when a verdict changes)");
-  app.add_option("--record", record_dir, "write every sample of every topic to DIR/<topic>.csv (DIR must exist)");
-  app.add_option("--record-mcap", mcap_path, "write every sample of every topic to an MCAP file");
-  app.add_option("--mcap-max-mb", mcap_max_mb, "rotate the MCAP file at this size [MiB] (0: never): FILE_000.mcap, ...")
+};
+
+void DeclareOptions(CLI::App& app, MonitorOptions* o) {
+  observer::DeclareRigOptions(app, XVERT_SOURCE_DIR,
+                              "every rig of the domain (found through DDS discovery), one line (or JSON object) per rig",
+                              &o->dds);
+  app.add_flag("--json", o->json, "one JSON object per line, once a second (and at once when a verdict changes)");
+  app.add_option("--record", o->record_dir, "write every sample of every topic to DIR/<topic>.csv (DIR must exist)");
+  app.add_option("--record-mcap", o->mcap_path, "write every sample of every topic to an MCAP file");
+  app.add_option("--mcap-max-mb", o->mcap_max_mb,
+                 "rotate the MCAP file at this size [MiB] (0: never): FILE_000.mcap, ...")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--mcap-max-s", mcap_max_s, "rotate the MCAP file at this age [s] (0: never)")
+  app.add_option("--mcap-max-s", o->mcap_max_s, "rotate the MCAP file at this age [s] (0: never)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--latency-log", latency_log, "hil_server's --latency-log CSV: followed into the MCAP file");
-  app.add_option("--duration", duration_s, "stop after S seconds (0: until SIGINT or SIGTERM)")
+  app.add_option("--latency-log", o->latency_log, "hil_server's --latency-log CSV: followed into the MCAP file");
+  app.add_option("--duration", o->duration_s, "stop after S seconds (0: until SIGINT or SIGTERM)")
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--no-shm", no_shm, "UDPv4 only for DDS (no shared memory, no data sharing)");
-  bool no_security = false;
-  std::string security_dir;
-  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
-  app.add_option("--peer", peers, "DDS unicast discovery peer, ip or ip:port (repeatable)");
-  app.add_option("--fc-silent-ms", fc_silent_ms, "the FC is not answering after this long without a reply")
+  observer::DeclareTransportOptions(app, &o->dds);
+  app.add_option("--fc-silent-ms", o->fc_silent_ms, "the FC is not answering after this long without a reply")
       ->check(CLI::Range(10.0, 10000.0));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
+}
 
-  dds::DdsConfig cfg;
-  try {
-    // The rig's DDS settings, each overridden by its flag when given; an
-    // explicit --partition, even an empty one, is taken as given (and
-    // refused below when it is not a plain name).
-    const rig::DdsOverrides flags{
-        .domain_id = domain, .partition = partition, .qos_file = qos, .no_shm = no_shm, .initial_peers = peers, .rig_name = {},
-        .no_security = no_security, .security_dir = security_dir, .security_role = "monitor"};
-    rig::ApplyRigDds(rig::LoadRig(rig_path), flags, &cfg);
-    if (app.count("--partition") > 0) cfg.partition = partition;
-    if (const std::string why = dds::PartitionError(cfg.partition); !why.empty())
-      throw std::runtime_error((app.count("--partition") > 0 ? std::string("--partition") : rig_path) + ": " + why);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "xvert_hil_monitor: %s\n", e.what());
-    return 2;
-  }
-  cfg.participant_name = std::string(dds::role::kMonitor);
-  cfg.track_discovery = true;
-  cfg.rig_name.clear();  // an observer: it announces no rig
-  if (all && (!record_dir.empty() || !mcap_path.empty())) {
-    std::fprintf(stderr, "xvert_hil_monitor: --all shows the rigs; record one rig at a time (--partition P --record...)\n");
-    return 2;
-  }
-  hil::MonitorConfig mcfg;
-  mcfg.fc_silent_after_ns = static_cast<std::int64_t>(fc_silent_ms * 1e6);
-  mcfg.stream_silent_after_ns = std::max(mcfg.stream_silent_after_ns, mcfg.fc_silent_after_ns);
-  std::string err;
-  if (!mcfg.Validate(&err)) {
-    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
-    return 2;
-  }
-
-  // Fast DDS logs to stdout by default; stdout is for the reports.
-  {
-    namespace fl = eprosima::fastdds::dds;
-    fl::Log::ClearConsumers();
-    auto to_stderr = std::make_unique<fl::StdoutErrConsumer>();
-    to_stderr->stderr_threshold(fl::Log::Kind::Info);
-    fl::Log::RegisterConsumer(std::move(to_stderr));
-  }
-  const std::atomic<bool>& stop = rt::InstallStopSignalHandlers();
-
-  std::unique_ptr<Recorder> recorder;
-  if (!record_dir.empty()) {
-    recorder = std::make_unique<Recorder>();
-    if (!recorder->Open(record_dir, &err)) {
-      std::fprintf(stderr, "xvert_hil_monitor: --record: %s\n", err.c_str());
-      return 2;
-    }
-  }
-
-  std::unique_ptr<hil::McapRecorder> mcap;
-  if (!mcap_path.empty()) {
-    hil::McapRecorder::Options mo;
-    mo.path = mcap_path;
-    mo.max_bytes = static_cast<std::uint64_t>(mcap_max_mb * 1024.0 * 1024.0);
-    mo.max_s = mcap_max_s;
-    mo.latency_log_path = latency_log;
-    mo.domain_id = cfg.domain_id;
-    mo.partition = cfg.partition;
-    mcap = std::make_unique<hil::McapRecorder>();
-    if (!mcap->Open(mo, &err)) {
-      std::fprintf(stderr, "xvert_hil_monitor: --record-mcap: %s\n", err.c_str());
-      return 2;
-    }
-    g_mcap = mcap.get();
-  } else if (!latency_log.empty() || mcap_max_mb > 0.0 || mcap_max_s > 0.0) {
-    std::fprintf(stderr, "xvert_hil_monitor: --latency-log, --mcap-max-mb and --mcap-max-s need --record-mcap\n");
-    return 2;
-  }
-
-  auto participant = dds::Participant::Create(cfg, &err);
-  if (!participant) {
-    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
-    return 2;
-  }
-  const bool tty = isatty(STDOUT_FILENO) == 1;
-  const std::int64_t start = MonoNs();
-  const std::int64_t end = duration_s > 0.0 ? start + static_cast<std::int64_t>(duration_s * 1e9) : INT64_MAX;
-  // One rig (its partition), or with --all every rig found so far.
-  std::vector<std::unique_ptr<RigWatch>> rigs;
-  if (!all) {
-    auto w = std::make_unique<RigWatch>(mcfg, start);
-    w->ctx.domain_id = cfg.domain_id;
-    w->ctx.partition = cfg.partition;
-    if (!MakeReaders(*participant, "", &w->readers, &err)) {
-      std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
-      return 2;
-    }
-    rigs.push_back(std::move(w));
-  }
-  // --all: the partitions DDS discovery has named, each a rig's once the
-  // rig's own processes write in it; readers of its own for each new one.
-  auto discover = [&](std::int64_t now) {
-    for (const std::string& p : participant->DiscoveredPartitions()) {
-      if (!dds::PartitionError(p).empty()) continue;  // one we cannot join (a wildcard, the default one)
-      if (std::any_of(rigs.begin(), rigs.end(), [&](const auto& w) { return w->ctx.partition == p; })) continue;
-      const hil::RigIdentity id = hil::IdentifyRig(Peers(*participant, p));
-      if (!id.is_rig) continue;
-      auto w = std::make_unique<RigWatch>(mcfg, now);
-      w->ctx.domain_id = cfg.domain_id;
-      w->ctx.partition = p;
-      w->ctx.rig = id.name;
-      if (!MakeReaders(*participant, p, &w->readers, &err)) {
-        std::fprintf(stderr, "xvert_hil_monitor: rig in partition '%s': %s\n", p.c_str(), err.c_str());
-        continue;
-      }
-      std::fprintf(stderr, "xvert_hil_monitor: rig '%s' found in partition '%s'\n", id.name.c_str(), p.c_str());
-      rigs.push_back(std::move(w));
-    }
-  };
-
-  // The figures of one rig now; its window restarts.
-  auto snapshot = [&](RigWatch& w, std::int64_t now) {
-    hil::MonitorSnapshot s = w.agg.Snapshot(now);
-    const auto matched = w.readers.Matched();
-    for (std::size_t i = 0; i < hil::kMonTopics; ++i) s.streams[i].writers = matched[i];
-    w.ctx.peers = Peers(*participant, w.ctx.partition);
-    if (const hil::RigIdentity id = hil::IdentifyRig(w.ctx.peers); !id.name.empty()) w.ctx.rig = id.name;
-    w.agg.CloseWindow(now);
-    return s;
-  };
-  auto report_one = [&](RigWatch& w, std::int64_t now, const char* event) {
-    const hil::MonitorSnapshot s = snapshot(w, now);
-    if (json) {
-      std::printf("%s\n", hil::MonitorJson(w.ctx, s, event).c_str());
-    } else {
-      if (tty) std::fputs("\033[H\033[2J", stdout);
-      std::printf("%s\n", hil::FormatMonitor(w.ctx, s).c_str());
-    }
-  };
-  auto report = [&](std::int64_t now, const char* event) {
-    if (!all) {
-      report_one(*rigs.front(), now, event);
-    } else if (json) {
-      for (auto& w : rigs) std::printf("%s\n", hil::MonitorJson(w->ctx, snapshot(*w, now), event).c_str());
-    } else {
-      std::vector<RigWatch*> order;
-      for (auto& w : rigs) order.push_back(w.get());
-      std::sort(order.begin(), order.end(), [](const RigWatch* a, const RigWatch* b) {
-        return a->ctx.rig != b->ctx.rig ? a->ctx.rig < b->ctx.rig : a->ctx.partition < b->ctx.partition;
-      });
-      if (tty) std::fputs("\033[H\033[2J", stdout);
-      std::printf("xvert hil_monitor --all   domain %d   t %.1f s   rigs %zu\n\n%s\n", cfg.domain_id,
-                  double(now - start) * 1e-9, rigs.size(), hil::LabHeader().c_str());
-      for (RigWatch* w : order) std::printf("%s\n", hil::FormatLabLine(w->ctx, snapshot(*w, now)).c_str());
-      std::printf("\n");
-    }
-    std::fflush(stdout);
-  };
-
-  std::int64_t next_report = start + kReportNs, next_check = start + kCheckNs;
-  if (all) discover(start);
-  for (auto& w : rigs) {
-    w->sim_v = w->agg.Simulator(start);
-    w->fc_v = w->agg.Fc(start);
-  }
-  for (;;) {
-    const std::int64_t now = MonoNs();
-    if (stop.load() || now >= end) break;
-    for (auto& w : rigs) DrainAll(w->readers, w->agg, recorder.get());
-    if (now >= next_check) {
-      next_check = now + kCheckNs;
-      if (all) discover(now);
-      bool changed = false;
-      for (auto& w : rigs) {
-        const hil::SourceVerdict s = w->agg.Simulator(now), f = w->agg.Fc(now);
-        const bool this_changed = SilenceChanged(w->sim_v, s) || SilenceChanged(w->fc_v, f);
-        w->sim_v = s;
-        w->fc_v = f;
-        if (this_changed && all && json) {
-          report_one(*w, now, "change");  // that rig's line, at once
-          std::fflush(stdout);
-        }
-        changed = changed || this_changed;
-      }
-      if (changed && !(all && json)) {
-        report(now, "change");
-        next_report = now + kReportNs;
+// --record and --record-mcap: opened before the participant (2, the reason
+// printed, when one cannot be), closed after the last drain, when Close()
+// prints what each wrote and says 1 if either lost rows or could not write.
+class Recordings {
+ public:
+  int Open(const MonitorOptions& o, const dds::DdsConfig& cfg) {
+    std::string err;
+    if (!o.record_dir.empty()) {
+      csv_ = std::make_unique<Recorder>();
+      if (!csv_->Open(o.record_dir, &err)) {
+        std::fprintf(stderr, "xvert_hil_monitor: --record: %s\n", err.c_str());
+        return 2;
       }
     }
-    if (now >= next_report) {
-      report(now, "tick");
-      // After a stall, one report now and the next a second later (no burst).
-      next_report = std::max(next_report + kReportNs, now + kReportNs / 2);
+    if (!o.mcap_path.empty()) {
+      hil::McapRecorder::Options mo;
+      mo.path = o.mcap_path;
+      mo.max_bytes = static_cast<std::uint64_t>(o.mcap_max_mb * 1024.0 * 1024.0);
+      mo.max_s = o.mcap_max_s;
+      mo.latency_log_path = o.latency_log;
+      mo.domain_id = cfg.domain_id;
+      mo.partition = cfg.partition;
+      mcap_ = std::make_unique<hil::McapRecorder>();
+      if (!mcap_->Open(mo, &err)) {
+        std::fprintf(stderr, "xvert_hil_monitor: --record-mcap: %s\n", err.c_str());
+        return 2;
+      }
+      g_mcap = mcap_.get();
+    } else if (!o.latency_log.empty() || o.mcap_max_mb > 0.0 || o.mcap_max_s > 0.0) {
+      std::fprintf(stderr, "xvert_hil_monitor: --latency-log, --mcap-max-mb and --mcap-max-s need --record-mcap\n");
+      return 2;
     }
-    SleepNs(kPollNs);
+    return 0;
   }
-  for (auto& w : rigs) DrainAll(w->readers, w->agg, recorder.get());
-  report(MonoNs(), "final");
 
-  int rc = 0;
-  if (recorder) {
-    recorder->Close();
-    std::fprintf(stderr, "xvert_hil_monitor: recorded %" PRIu64 " rows in %s (dropped %" PRIu64 ")%s\n",
-                 recorder->rows(), record_dir.c_str(), recorder->dropped_rows(),
-                 recorder->write_failed() ? "; WRITE FAILED" : "");
-    if (recorder->dropped_rows() > 0 || recorder->write_failed()) rc = 1;
+  Recorder* csv() const { return csv_.get(); }
+
+  int Close(const std::string& record_dir) {
+    int rc = 0;
+    if (csv_) {
+      csv_->Close();
+      std::fprintf(stderr, "xvert_hil_monitor: recorded %" PRIu64 " rows in %s (dropped %" PRIu64 ")%s\n",
+                   csv_->rows(), record_dir.c_str(), csv_->dropped_rows(), csv_->write_failed() ? "; WRITE FAILED" : "");
+      if (csv_->dropped_rows() > 0 || csv_->write_failed()) rc = 1;
+    }
+    if (mcap_ && CloseMcap() != 0) rc = 1;
+    return rc;
   }
-  if (mcap) {
+
+ private:
+  int CloseMcap() {
     g_mcap = nullptr;
-    const bool ok = mcap->Close();
+    const bool ok = mcap_->Close();
     std::uint64_t written = 0, dropped = 0;
     std::string per_topic;
     for (std::size_t i = 0; i < hil::McapRecorder::kChannels; ++i) {
-      const auto c = mcap->counts(i);
+      const auto c = mcap_->counts(i);
       written += c.written;
       dropped += c.dropped;
       per_topic += (i ? ", " : "") + std::to_string(c.written);
@@ -515,10 +346,223 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "xvert_hil_monitor: MCAP: %" PRIu64 " messages (%s) in %" PRIu64 " file(s), %" PRIu64
                  " bytes, dropped %" PRIu64 ", latency rows skipped %" PRIu64 "%s%s%s\n",
-                 written, per_topic.c_str(), mcap->files(), mcap->bytes(), dropped, mcap->latency_rows_skipped(),
-                 mcap->latency_log_incomplete_end() ? " (and an incomplete last row)" : "",
-                 ok ? "" : "; WRITE FAILED: ", ok ? "" : mcap->error().c_str());
-    if (!ok || dropped > 0) rc = 1;
+                 written, per_topic.c_str(), mcap_->files(), mcap_->bytes(), dropped, mcap_->latency_rows_skipped(),
+                 mcap_->latency_log_incomplete_end() ? " (and an incomplete last row)" : "",
+                 ok ? "" : "; WRITE FAILED: ", ok ? "" : mcap_->error().c_str());
+    return !ok || dropped > 0 ? 1 : 0;
   }
-  return rc;
+
+  std::unique_ptr<Recorder> csv_;
+  std::unique_ptr<hil::McapRecorder> mcap_;
+};
+
+// The watch of one rig (its partition), or with --all of every rig found so
+// far, and its reports: once a second ("tick"), at once when a source goes
+// silent or comes back ("change": the verdicts are re-evaluated every
+// 100 ms, and the once-a-second rhythm restarts from such a report), and at
+// the end ("final"). A terminal block per report (the screen cleared first
+// when stdout is a terminal), with --all a line per rig sorted by name and
+// partition, or with --json a JSON object per rig; under --all --json a
+// changed rig's object is printed alone, at once. Every snapshot closes
+// the rig's window.
+class Monitor {
+ public:
+  Monitor(const MonitorOptions& o, const dds::DdsConfig& cfg, const hil::MonitorConfig& mcfg,
+          dds::Participant& participant, Recorder* csv)
+      : o_(o), cfg_(cfg), mcfg_(mcfg), participant_(participant), csv_(csv), tty_(isatty(STDOUT_FILENO) == 1),
+        start_(MonoNs()) {}
+
+  // Without --all: the readers of the participant's own partition; false
+  // with the reason printed when they cannot be made.
+  bool WatchOwnPartition() {
+    if (o_.dds.all) return true;
+    auto w = std::make_unique<RigWatch>(mcfg_, start_);
+    w->ctx.domain_id = cfg_.domain_id;
+    w->ctx.partition = cfg_.partition;
+    std::string err;
+    if (!MakeReaders(participant_, "", &w->readers, &err)) {
+      std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+      return false;
+    }
+    rigs_.push_back(std::move(w));
+    return true;
+  }
+
+  // Until stop or --duration; then the last drain and the final report.
+  void Run(const std::atomic<bool>& stop) {
+    const std::int64_t end = o_.duration_s > 0.0 ? start_ + static_cast<std::int64_t>(o_.duration_s * 1e9) : INT64_MAX;
+    std::int64_t next_report = start_ + kReportNs, next_check = start_ + kCheckNs;
+    if (o_.dds.all) Discover(start_);
+    for (auto& w : rigs_) {
+      w->sim_v = w->agg.Simulator(start_);
+      w->fc_v = w->agg.Fc(start_);
+    }
+    for (;;) {
+      const std::int64_t now = MonoNs();
+      if (stop.load() || now >= end) break;
+      for (auto& w : rigs_) DrainAll(w->readers, w->agg, csv_);
+      if (now >= next_check) {
+        next_check = now + kCheckNs;
+        if (Check(now)) {
+          Report(now, "change");
+          next_report = now + kReportNs;
+        }
+      }
+      if (now >= next_report) {
+        Report(now, "tick");
+        // After a stall, one report now and the next a second later (no burst).
+        next_report = std::max(next_report + kReportNs, now + kReportNs / 2);
+      }
+      SleepNs(kPollNs);
+    }
+    for (auto& w : rigs_) DrainAll(w->readers, w->agg, csv_);
+    Report(MonoNs(), "final");
+  }
+
+ private:
+  // --all: readers of its own for each new rig discovery shows.
+  void Discover(std::int64_t now) {
+    const auto known = [&](const std::string& p) {
+      return std::any_of(rigs_.begin(), rigs_.end(), [&](const auto& w) { return w->ctx.partition == p; });
+    };
+    observer::ForEachNewRig(participant_, known, [&](const std::string& p, const hil::RigIdentity& id) {
+      auto w = std::make_unique<RigWatch>(mcfg_, now);
+      w->ctx.domain_id = cfg_.domain_id;
+      w->ctx.partition = p;
+      w->ctx.rig = id.name;
+      std::string err;
+      if (!MakeReaders(participant_, p, &w->readers, &err)) {
+        std::fprintf(stderr, "xvert_hil_monitor: rig in partition '%s': %s\n", p.c_str(), err.c_str());
+        return;
+      }
+      std::fprintf(stderr, "xvert_hil_monitor: rig '%s' found in partition '%s'\n", id.name.c_str(), p.c_str());
+      rigs_.push_back(std::move(w));
+    });
+  }
+
+  // The verdicts re-evaluated (and, with --all, new rigs looked for): true
+  // when a source went silent or came back and the report is due now
+  // (under --all --json the changed rig's object is printed here instead).
+  bool Check(std::int64_t now) {
+    if (o_.dds.all) Discover(now);
+    bool changed = false;
+    for (auto& w : rigs_) {
+      const hil::SourceVerdict s = w->agg.Simulator(now), f = w->agg.Fc(now);
+      const bool this_changed = SilenceChanged(w->sim_v, s) || SilenceChanged(w->fc_v, f);
+      w->sim_v = s;
+      w->fc_v = f;
+      if (this_changed && o_.dds.all && o_.json) {
+        ReportOne(*w, now, "change");  // that rig's line, at once
+        std::fflush(stdout);
+      }
+      changed = changed || this_changed;
+    }
+    return changed && !(o_.dds.all && o_.json);
+  }
+
+  // The figures of one rig now; its window restarts.
+  hil::MonitorSnapshot Snapshot(RigWatch& w, std::int64_t now) {
+    hil::MonitorSnapshot s = w.agg.Snapshot(now);
+    const auto matched = w.readers.Matched();
+    for (std::size_t i = 0; i < hil::kMonTopics; ++i) s.streams[i].writers = matched[i];
+    w.ctx.peers = observer::Peers(participant_, w.ctx.partition);
+    if (const hil::RigIdentity id = hil::IdentifyRig(w.ctx.peers); !id.name.empty()) w.ctx.rig = id.name;
+    w.agg.CloseWindow(now);
+    return s;
+  }
+
+  void ReportOne(RigWatch& w, std::int64_t now, const char* event) {
+    const hil::MonitorSnapshot s = Snapshot(w, now);
+    if (o_.json) {
+      std::printf("%s\n", hil::MonitorJson(w.ctx, s, event).c_str());
+    } else {
+      if (tty_) std::fputs("\033[H\033[2J", stdout);
+      std::printf("%s\n", hil::FormatMonitor(w.ctx, s).c_str());
+    }
+  }
+
+  void Report(std::int64_t now, const char* event) {
+    if (!o_.dds.all) {
+      ReportOne(*rigs_.front(), now, event);
+    } else if (o_.json) {
+      for (auto& w : rigs_) std::printf("%s\n", hil::MonitorJson(w->ctx, Snapshot(*w, now), event).c_str());
+    } else {
+      ReportLab(now);
+    }
+    std::fflush(stdout);
+  }
+
+  // --all on a terminal: a line per rig, by name, then partition.
+  void ReportLab(std::int64_t now) {
+    std::vector<RigWatch*> order;
+    for (auto& w : rigs_) order.push_back(w.get());
+    std::sort(order.begin(), order.end(), [](const RigWatch* a, const RigWatch* b) {
+      return a->ctx.rig != b->ctx.rig ? a->ctx.rig < b->ctx.rig : a->ctx.partition < b->ctx.partition;
+    });
+    if (tty_) std::fputs("\033[H\033[2J", stdout);
+    std::printf("xvert hil_monitor --all   domain %d   t %.1f s   rigs %zu\n\n%s\n", cfg_.domain_id,
+                double(now - start_) * 1e-9, rigs_.size(), hil::LabHeader().c_str());
+    for (RigWatch* w : order) std::printf("%s\n", hil::FormatLabLine(w->ctx, Snapshot(*w, now)).c_str());
+    std::printf("\n");
+  }
+
+  const MonitorOptions& o_;
+  const dds::DdsConfig& cfg_;
+  const hil::MonitorConfig& mcfg_;
+  dds::Participant& participant_;
+  Recorder* csv_;
+  const bool tty_;
+  const std::int64_t start_;
+  std::vector<std::unique_ptr<RigWatch>> rigs_;  // one rig (its partition), or with --all every rig found so far
+};
+
+// The DDS settings and the monitor's thresholds of the options; false, the
+// reason printed, when they are refused.
+bool Configure(const CLI::App& app, const MonitorOptions& o, dds::DdsConfig* cfg, hil::MonitorConfig* mcfg) {
+  if (!observer::LoadObserverDds(app, o.dds, "xvert_hil_monitor", cfg)) return false;
+  cfg->participant_name = std::string(dds::role::kMonitor);
+  cfg->track_discovery = true;
+  if (o.dds.all && (!o.record_dir.empty() || !o.mcap_path.empty())) {
+    std::fprintf(stderr, "xvert_hil_monitor: --all shows the rigs; record one rig at a time (--partition P --record...)\n");
+    return false;
+  }
+  mcfg->fc_silent_after_ns = static_cast<std::int64_t>(o.fc_silent_ms * 1e6);
+  mcfg->stream_silent_after_ns = std::max(mcfg->stream_silent_after_ns, mcfg->fc_silent_after_ns);
+  std::string err;
+  if (!mcfg->Validate(&err)) {
+    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Monitor a running xvert rig from its DDS topics (rates, link, loop, attitude, who is connected)"};
+  MonitorOptions o;
+  DeclareOptions(app, &o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  dds::DdsConfig cfg;
+  hil::MonitorConfig mcfg;
+  if (!Configure(app, o, &cfg, &mcfg)) return 2;
+
+  observer::FastDdsLogToStderr();
+  const std::atomic<bool>& stop = rt::InstallStopSignalHandlers();
+  Recordings recordings;
+  if (const int rc = recordings.Open(o, cfg); rc != 0) return rc;
+  std::string err;
+  auto participant = dds::Participant::Create(cfg, &err);
+  if (!participant) {
+    std::fprintf(stderr, "xvert_hil_monitor: %s\n", err.c_str());
+    return 2;
+  }
+  Monitor monitor(o, cfg, mcfg, *participant, recordings.csv());
+  if (!monitor.WatchOwnPartition()) return 2;
+  monitor.Run(stop);
+  return recordings.Close(o.record_dir);
 }

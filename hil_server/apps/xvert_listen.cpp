@@ -30,14 +30,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <exception>
-#include <fastdds/dds/log/Log.hpp>
-#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "fastdds_log.hpp"
 #include "xvert/dds/participant.hpp"
 #include "xvert/rig/rig_config.hpp"
 #include "xvert/rig/security_flags.hpp"
@@ -60,6 +59,11 @@ struct Options {
   int cpu = -1;
   int fifo_priority = 0;
   bool json = false;
+  // The command line's, made into dds by ConfigureDds.
+  std::vector<std::string> peers;
+  std::int64_t expect = -1;  // --expect-count (-1: none)
+  bool no_security = false;
+  std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
 };
 
 // Sequence-number accounting for one run (run_id) of the writer. A sample
@@ -142,6 +146,57 @@ std::int64_t Percentile(const std::vector<std::int64_t>& sorted, double p) {
   return sorted[std::min(sorted.size(), std::max<std::size_t>(rank, 1)) - 1];
 }
 
+// The running account of one topic's samples in a Summary: the count, the
+// sequence numbers of each run of the writer (a new run_id starts its own
+// numbering; the last run's first and last are kept), the one-way latency
+// of the stamped topics, the rate between the first and the last sample.
+class Account {
+ public:
+  explicit Account(Summary* s) : s_(*s) {}
+
+  void Add(const Fields& f, std::int64_t rx_ns) {
+    if (s_.received == 0) first_rx_ns_ = rx_ns;
+    last_rx_ns_ = rx_ns;
+    ++s_.received;
+    if (!run_ || *run_ != f.run_id) {  // a new run of the writer starts its own numbering
+      AddRunCounts();
+      seq_ = SeqTracker();
+      run_ = f.run_id;
+      ++s_.runs;
+    }
+    if (f.seq) seq_.Add(*f.seq);
+    if (f.send_mono_ns) s_.latency_ns.push_back(rx_ns - static_cast<std::int64_t>(*f.send_mono_ns));
+  }
+
+  // After the last sample: the last run's counts and sequence numbers.
+  void CloseRun() {
+    AddRunCounts();
+    if (seq_.started()) {
+      s_.first_seq = seq_.first();
+      s_.last_seq = seq_.last();
+    }
+  }
+
+  // Then: the rate, and the latencies sorted.
+  void Finish() {
+    if (s_.received > 1 && last_rx_ns_ > first_rx_ns_)
+      s_.rate_hz = static_cast<double>(s_.received - 1) / (static_cast<double>(last_rx_ns_ - first_rx_ns_) * 1e-9);
+    std::sort(s_.latency_ns.begin(), s_.latency_ns.end());
+  }
+
+ private:
+  void AddRunCounts() {
+    s_.gaps += seq_.missing();
+    s_.duplicates += seq_.duplicates();
+    s_.reordered += seq_.reordered();
+  }
+
+  Summary& s_;
+  SeqTracker seq_;
+  std::optional<std::uint32_t> run_;
+  std::int64_t first_rx_ns_ = 0, last_rx_ns_ = 0;
+};
+
 template <class T>
 int Listen(const Options& o, dds::Participant& participant, Summary* out) {
   std::string err;
@@ -168,37 +223,18 @@ int Listen(const Options& o, dds::Participant& participant, Summary* out) {
 
   Summary& s = *out;
   T sample;
-  SeqTracker seq;
-  std::optional<std::uint32_t> run;
-  std::int64_t first_rx_ns = 0, last_rx_ns = 0;
+  Account account(&s);
   bool had_writer = false;
   s.latency_ns.reserve(static_cast<std::size_t>(std::max(0.0, o.duration_s) * 250.0) + 1024);
 
   const std::int64_t start_ns = rt::MonotonicNs();
   const std::int64_t end_ns = start_ns + static_cast<std::int64_t>(o.duration_s * 1e9);
   const std::int64_t kPollNs = 100'000'000;  // how often the unmatch and the deadline are checked
-  auto account = [&](const T& m, std::int64_t rx_ns) {
-    const Fields f = FieldsOf(m);
-    if (s.received == 0) first_rx_ns = rx_ns;
-    last_rx_ns = rx_ns;
-    ++s.received;
-    if (!run || *run != f.run_id) {  // a new run of the writer starts its own numbering
-      s.gaps += seq.missing();
-      s.duplicates += seq.duplicates();
-      s.reordered += seq.reordered();
-      seq = SeqTracker();
-      run = f.run_id;
-      ++s.runs;
-    }
-    if (f.seq) seq.Add(*f.seq);
-    if (f.send_mono_ns) s.latency_ns.push_back(rx_ns - static_cast<std::int64_t>(*f.send_mono_ns));
-  };
-
   for (;;) {
     const std::int64_t now = rt::MonotonicNs();
     if (stop.load() || now >= end_ns) break;
     if (reader->WaitTake(&sample, std::chrono::nanoseconds(std::min(end_ns - now, kPollNs)))) {
-      account(sample, rt::MonotonicNs());
+      account.Add(FieldsOf(sample), rt::MonotonicNs());
       had_writer = true;  // a sample means a writer, even one that never timed out a wait
       continue;
     }
@@ -206,24 +242,16 @@ int Listen(const Options& o, dds::Participant& participant, Summary* out) {
     had_writer = had_writer || writers > 0;
     if (o.until_unmatched && had_writer && writers == 0) break;
   }
-  while (reader->Take(&sample)) account(sample, rt::MonotonicNs());  // what arrived before the end
+  while (reader->Take(&sample)) account.Add(FieldsOf(sample), rt::MonotonicNs());  // what arrived before the end
 
   s.interrupted = stop.load();
   s.has_seq = FieldsOf(sample).seq.has_value();
   s.has_latency = FieldsOf(sample).send_mono_ns.has_value();
-  s.gaps += seq.missing();
-  s.duplicates += seq.duplicates();
-  s.reordered += seq.reordered();
-  if (seq.started()) {
-    s.first_seq = seq.first();
-    s.last_seq = seq.last();
-  }
+  account.CloseRun();
   s.lost_samples = reader->LostSamples();
   s.matched_writers = reader->matched();
   s.elapsed_s = static_cast<double>(rt::MonotonicNs() - start_ns) * 1e-9;
-  if (s.received > 1 && last_rx_ns > first_rx_ns)
-    s.rate_hz = static_cast<double>(s.received - 1) / (static_cast<double>(last_rx_ns - first_rx_ns) * 1e-9);
-  std::sort(s.latency_ns.begin(), s.latency_ns.end());
+  account.Finish();
   return 0;
 }
 
@@ -278,76 +306,92 @@ void Print(const Options& o, const Summary& s, bool pass) {
   std::printf("\n");
 }
 
+void DeclareOptions(CLI::App& app, Options* o) {
+  app.add_option("--topic", o->topic, "frames | commands | state | loop_stats")
+      ->required()
+      ->check(CLI::IsMember({"frames", "commands", "state", "loop_stats"}));
+  app.add_option("--domain", o->dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--partition", o->dds.partition, "DDS partition (one per rig)");
+  app.add_option("--qos", o->dds.qos_file, "Fast DDS XML profiles (config/dds/xvert_qos.xml); default: built-in");
+  app.add_flag("--no-shm", o->no_shm, "UDPv4 only: no shared memory, no data sharing");
+  app.add_option("--rig", o->rig_path, "the rig file, for its DDS Security settings only");
+  xvert::rig::AddSecurityFlags(app, &o->no_security, &o->security_dir);
+  app.add_option("--peer", o->peers, "unicast discovery peer, ip or ip:port (repeatable)");
+  app.add_option("--duration", o->duration_s, "how long to listen [s]")->check(CLI::PositiveNumber);
+  app.add_option("--expect-count", o->expect, "exit 1 if the count is off by > 1 % or a sequence number is missing")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--until-unmatched", o->until_unmatched, "stop early once every writer seen has left");
+  app.add_option("--depth", o->depth, "reader history depth (KEEP_LAST)")->check(CLI::Range(1, 100000));
+  app.add_option("--cpu", o->cpu, "pin the process (its DDS threads too) to this CPU; -1: not pinned")
+      ->check(CLI::Range(-1, 1023));
+  app.add_option("--fifo", o->fifo_priority, "SCHED_FIFO priority of the taking thread; 0: SCHED_OTHER")
+      ->check(CLI::Range(0, 99));
+  app.add_flag("--json", o->json, "one JSON object on stdout");
+}
+
+// The participant's settings from the options and the rig's DDS Security;
+// false, the reason printed, when the partition or the rig is refused.
+bool ConfigureDds(Options* o) {
+  if (const std::string why = dds::PartitionError(o->dds.partition); !why.empty()) {
+    std::fprintf(stderr, "xvert_listen: --partition: %s\n", why.c_str());
+    return false;
+  }
+  o->dds.shared_memory = !o->no_shm;
+  if (o->expect >= 0) o->expect_count = o->expect;
+  o->dds.initial_peers = o->peers;
+  o->dds.participant_name = "xvert_listen";
+  try {
+    rig::DdsOverrides so;
+    so.no_security = o->no_security;
+    so.security_dir = o->security_dir;
+    so.security_role = "monitor";
+    rig::ApplyRigSecurity(rig::LoadRig(o->rig_path), so, &o->dds);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "xvert_listen: %s\n", e.what());
+    return false;
+  }
+  return true;
+}
+
+// --topic's listening: 0, or 2 when the reader cannot be made.
+int ListenToTopic(const Options& o, dds::Participant& participant, Summary* s) {
+  int rc = 2;
+  if (o.topic == "frames") rc = Listen<msg::SensorFrame>(o, participant, s);
+  if (o.topic == "commands") rc = Listen<msg::ActuatorCommand>(o, participant, s);
+  if (o.topic == "state") rc = Listen<msg::VehicleState>(o, participant, s);
+  if (o.topic == "loop_stats") rc = Listen<msg::LoopStats>(o, participant, s);
+  return rc;
+}
+
+// --cpu: the process (its DDS threads too, created after) on one CPU; false,
+// the reason printed, when refused.
+bool PinProcess(int cpu) {
+  if (cpu < 0) return true;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  if (sched_setaffinity(0, sizeof set, &set) != 0) {
+    std::fprintf(stderr, "xvert_listen: cannot pin to CPU %d\n", cpu);
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  std::vector<std::string> peers;
-  std::int64_t expect = -1;
   CLI::App app{"Subscribe to one xvert topic and print one summary (count, gaps, rate, latency)"};
-  app.add_option("--topic", o.topic, "frames | commands | state | loop_stats")
-      ->required()
-      ->check(CLI::IsMember({"frames", "commands", "state", "loop_stats"}));
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id")->check(CLI::Range(0, 232));
-  app.add_option("--partition", o.dds.partition, "DDS partition (one per rig)");
-  app.add_option("--qos", o.dds.qos_file, "Fast DDS XML profiles (config/dds/xvert_qos.xml); default: built-in");
-  app.add_flag("--no-shm", o.no_shm, "UDPv4 only: no shared memory, no data sharing");
-  bool no_security = false;
-  std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
-  app.add_option("--rig", rig_path, "the rig file, for its DDS Security settings only");
-  xvert::rig::AddSecurityFlags(app, &no_security, &security_dir);
-  app.add_option("--peer", peers, "unicast discovery peer, ip or ip:port (repeatable)");
-  app.add_option("--duration", o.duration_s, "how long to listen [s]")->check(CLI::PositiveNumber);
-  app.add_option("--expect-count", expect, "exit 1 if the count is off by > 1 % or a sequence number is missing")
-      ->check(CLI::NonNegativeNumber);
-  app.add_flag("--until-unmatched", o.until_unmatched, "stop early once every writer seen has left");
-  app.add_option("--depth", o.depth, "reader history depth (KEEP_LAST)")->check(CLI::Range(1, 100000));
-  app.add_option("--cpu", o.cpu, "pin the process (its DDS threads too) to this CPU; -1: not pinned")
-      ->check(CLI::Range(-1, 1023));
-  app.add_option("--fifo", o.fifo_priority, "SCHED_FIFO priority of the taking thread; 0: SCHED_OTHER")
-      ->check(CLI::Range(0, 99));
-  app.add_flag("--json", o.json, "one JSON object on stdout");
+  DeclareOptions(app, &o);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (const std::string why = dds::PartitionError(o.dds.partition); !why.empty()) {
-    std::fprintf(stderr, "xvert_listen: --partition: %s\n", why.c_str());
-    return 2;
-  }
-  if (expect >= 0) o.expect_count = expect;
-  o.dds.shared_memory = !o.no_shm;
-  o.dds.initial_peers = peers;
-  o.dds.participant_name = "xvert_listen";
-  try {
-    rig::DdsOverrides so;
-    so.no_security = no_security;
-    so.security_dir = security_dir;
-    so.security_role = "monitor";
-    rig::ApplyRigSecurity(rig::LoadRig(rig_path), so, &o.dds);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "xvert_listen: %s\n", e.what());
-    return 2;
-  }
+  if (!ConfigureDds(&o)) return 2;
 
-  // Fast DDS logs to stdout by default; stdout is for the summary.
-  {
-    namespace fl = eprosima::fastdds::dds;
-    fl::Log::ClearConsumers();
-    auto to_stderr = std::make_unique<fl::StdoutErrConsumer>();
-    to_stderr->stderr_threshold(fl::Log::Kind::Info);
-    fl::Log::RegisterConsumer(std::move(to_stderr));
-  }
-  if (o.cpu >= 0) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    CPU_SET(o.cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0) {
-      std::fprintf(stderr, "xvert_listen: cannot pin to CPU %d\n", o.cpu);
-      return 2;
-    }
-  }
+  xvert::hil::observer::FastDdsLogToStderr();
+  if (!PinProcess(o.cpu)) return 2;
   rt::BlockStopSignals();
 
   std::string err;
@@ -357,13 +401,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   Summary s;
-  int rc = 2;
-  if (o.topic == "frames") rc = Listen<msg::SensorFrame>(o, *participant, &s);
-  if (o.topic == "commands") rc = Listen<msg::ActuatorCommand>(o, *participant, &s);
-  if (o.topic == "state") rc = Listen<msg::VehicleState>(o, *participant, &s);
-  if (o.topic == "loop_stats") rc = Listen<msg::LoopStats>(o, *participant, &s);
-  if (rc != 0) return rc;
-
+  if (const int rc = ListenToTopic(o, *participant, &s); rc != 0) return rc;
   bool pass = true;
   if (o.expect_count) {
     const double n = static_cast<double>(*o.expect_count);
