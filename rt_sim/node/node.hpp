@@ -1,11 +1,18 @@
 // The simulator node: the real-time loop (rt_loop.hpp) on a SCHED_FIFO
-// thread, and around it the non-real-time threads that talk DDS:
+// thread (loop_thread.hpp), and around it the non-real-time threads that
+// talk DDS (node_dds.hpp; where they run: thread_placement.hpp):
 //   publisher   frames, ground truth and loop statistics out (woken by the
-//               loop through a futex, never the other way round)
+//               loop through a futex, never the other way round), and from
+//               them the ground-truth CSV (truth_recorder.hpp), the tracking
+//               metrics (tracking_recorder.hpp), the live lines
+//               (live_lines.hpp) and the soak summaries (soak_summary.hpp)
+//               (publisher.hpp)
 //   subscriber  actuator commands in, through a lock-free queue
+//               (command_intake.hpp)
 //   responder   optional: an in-process DDS flight controller that answers
 //               each frame with a command over real DDS (lockstep tests, and
-//               a HITL loop without a hil_server)
+//               a HITL loop without a hil_server) (responder.hpp)
+// The end-of-run report: report.cpp.
 #pragma once
 
 #include <atomic>

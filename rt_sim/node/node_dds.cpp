@@ -1,0 +1,138 @@
+#include "node_dds.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "xvert/msg/topics.hpp"
+
+namespace xvert::sim::node {
+
+namespace {
+
+using std::chrono::milliseconds;
+
+// The command reader keeps this many samples, not the profile's 1 (or
+// lockstep's 8): commands that arrive together (a stranger's beside the
+// server's, or a burst after a stall) must all reach the check, so that a
+// refused writer cannot push the server's command out of the history.
+constexpr int kCommandReaderDepth = 64;
+
+// Until `until`: a participant of the server role that reads frames and
+// writes commands in this partition.
+bool WaitForServer(const dds::Participant& p, std::chrono::steady_clock::time_point until) {
+  const auto has = [](const std::vector<std::string>& v, std::string_view t) {
+    return std::find(v.begin(), v.end(), t) != v.end();
+  };
+  for (;;) {
+    for (const dds::DiscoveredParticipant& d : p.Discovered())
+      if (d.name == dds::role::kServer && has(d.reads, msg::topic::kSensorFrame) &&
+          has(d.writes, msg::topic::kActuatorCommand))
+        return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+}
+
+}  // namespace
+
+bool NodeDds::Open(const NodeOptions& o, Responder* responder, std::string* error) {
+  // Every thread Fast DDS makes for the participant and its endpoints
+  // inherits this thread's scheduling: SCHED_FIFO at dds_priority, so that
+  // a command reaches the loop's reader on time on a busy machine.
+  fifo_ = std::make_unique<rt::ScopedFifo>(o.dds_priority);
+  fifo_granted_ = o.dds_priority > 0 && fifo_->granted();
+  std::string err;
+  // Discovery data: which participant wrote a command (the server's role,
+  // command_writer_gate.hpp), and which role a frame reader has.
+  dds::DdsConfig dds_config = o.dds;
+  dds_config.track_discovery = true;
+  participant_ = dds::Participant::Create(dds_config, &err);
+  if (!participant_) {
+    *error = "DDS participant: " + err;
+    return false;
+  }
+  // Lockstep needs every frame and command: reliable streams (dds::Qos).
+  const dds::Qos stream_qos = o.loop.mode == Mode::kLockstep ? dds::Qos::kLockstep : dds::Qos::kPeriodic;
+  frames_ = participant_->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, stream_qos, &err);
+  states_ =
+      frames_ ? participant_->MakeWriter<msg::VehicleState>(msg::topic::kVehicleState, dds::Qos::kPeriodic, &err)
+              : nullptr;
+  stats_ = states_ ? participant_->MakeWriter<msg::LoopStats>(msg::topic::kLoopStats, dds::Qos::kStats, &err) : nullptr;
+  commands_ = stats_ ? participant_->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err,
+                                                                      kCommandReaderDepth)
+                     : nullptr;
+  if (!commands_) {
+    *error = "DDS endpoints: " + err;
+    return false;
+  }
+  if (o.responder && !OpenResponder(o, stream_qos, responder, error)) return false;
+  fifo_.reset();  // the DDS threads are made
+  return true;
+}
+
+bool NodeDds::OpenResponder(const NodeOptions& o, dds::Qos stream_qos, Responder* responder, std::string* error) {
+  if (const char* e = responder->Configure(o.responder_fc)) {
+    *error = std::string("responder flight controller parameter '") + e + "' is invalid";
+    return false;
+  }
+  std::string err;
+  responder_frames_ = participant_->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, stream_qos, &err);
+  responder_commands_ =
+      responder_frames_
+          ? participant_->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, stream_qos, &err)
+          : nullptr;
+  if (!responder_commands_) {
+    *error = "DDS responder endpoints: " + err;
+    return false;
+  }
+  // The loop must not start before the command path exists, or lockstep
+  // would count the discovery time as timeouts.
+  // With DDS Security even the participant's own endpoints exchange
+  // crypto tokens before they match: slower on a loaded host.
+  const milliseconds own(o.dds.security.enabled ? 30000 : 5000);
+  if (!frames_->WaitForMatch(1, own) || !commands_->WaitForMatch(1, own)) {
+    *error = "DDS: the in-process responder did not match within " + std::to_string(own.count() / 1000) + " s";
+    return false;
+  }
+  return true;
+}
+
+bool NodeDds::WaitForPeers(const NodeOptions& o, std::string* error) {
+  if (o.wait_for_readers <= 0) return true;
+  const auto timeout = milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0));
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  if (!frames_->WaitForMatch(o.wait_for_readers + (o.responder ? 1 : 0), timeout)) {
+    *error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
+             std::to_string(o.wait_timeout_s) + " s";
+    return false;
+  }
+  // HITL and lockstep through a server: one of them must be the server's,
+  // with its command writer, or the first frames go unanswered.
+  if (o.loop.mode == Mode::kSil || o.responder) return true;
+  if (!WaitForServer(*participant_, until)) {
+    *error = "DDS: " + std::to_string(o.wait_for_readers) + " frame readers matched, but no " +
+             std::string(dds::role::kServer) + " reading frames and writing commands in partition '" +
+             o.dds.partition + "' within " + std::to_string(o.wait_timeout_s) + " s";
+    return false;
+  }
+  // Seen in discovery is not yet matched: with DDS Security the command
+  // writer pairs with our reader only after the crypto tokens are
+  // exchanged, and a command written before that is lost (a lockstep
+  // timeout, seconds after the handshake on a loaded host).
+  const auto left = std::chrono::duration_cast<milliseconds>(until - std::chrono::steady_clock::now());
+  if (!commands_->WaitForMatch(1, std::max(left, milliseconds(0)))) {
+    *error = "DDS: the " + std::string(dds::role::kServer) + " is there, but its command writer did not match " +
+             "rt_sim's command reader within " + std::to_string(o.wait_timeout_s) + " s";
+    return false;
+  }
+  // Our reader matches once it has the writer's crypto tokens, the
+  // server's writer once it has ours: the two sides pair separately,
+  // and a command written before the writer's side has paired is lost
+  // (seen: a lockstep timeout at frame 0). A second for the other side.
+  if (o.dds.security.enabled) std::this_thread::sleep_for(milliseconds(1000));
+  return true;
+}
+
+}  // namespace xvert::sim::node
