@@ -38,7 +38,7 @@ foreach(app xvert_batch xvert_trim)
   target_compile_definitions(${app} PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${app} PRIVATE ${XVERT_WARNINGS})
 endforeach()
-target_sources(xvert_batch PRIVATE apps/batch_campaign.cpp)
+target_sources(xvert_batch PRIVATE apps/batch_campaign.cpp apps/plot_script.cpp)
 target_link_libraries(xvert_batch PRIVATE xvert_ranks)
 
 add_library(xvert_rt_node STATIC node/command_check.cpp node/command_path_watch.cpp node/command_writer_gate.cpp node/rt_loop.cpp
