@@ -10,14 +10,6 @@
 namespace xvert::emulator {
 namespace {
 
-bool ParseKind(const std::string& s, ctrl::ControllerKind* k) {
-  if (s == "BNC" || s == "bnc") *k = ctrl::ControllerKind::kBnc;
-  else if (s == "NDI" || s == "ndi") *k = ctrl::ControllerKind::kNdi;
-  else if (s == "INDI" || s == "indi") *k = ctrl::ControllerKind::kIndi;
-  else return false;
-  return true;
-}
-
 // The parameters of s->kind from the experiment's files, at the rig's rate.
 bool LoadParams(const EmulatorOptions& o, EmulatorSetup* s) {
   try {
@@ -58,7 +50,7 @@ bool LoadTable(const EmulatorOptions& o, EmulatorSetup* s) {
 }  // namespace
 
 bool LoadEmulatorSetup(const EmulatorOptions& o, EmulatorSetup* s) {
-  if (!ParseKind(o.controller, &s->kind)) {
+  if (!ctrl::ParseControllerKind(o.controller.c_str(), &s->kind)) {
     std::fprintf(stderr, "xvert_fc_emulator: --controller: unknown controller '%s' (BNC, NDI, INDI)\n",
                  o.controller.c_str());
     return false;
