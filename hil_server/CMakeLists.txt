@@ -41,7 +41,7 @@ target_compile_options(xvert_tune PRIVATE ${XVERT_WARNINGS})
 
 add_library(xvert_monitor STATIC src/monitor.cpp src/monitor_csv.cpp)
 target_include_directories(xvert_monitor PUBLIC include)
-target_link_libraries(xvert_monitor PUBLIC xvert_msgs PRIVATE xvert_rt)
+target_link_libraries(xvert_monitor PUBLIC xvert_msgs xvert_rt)
 target_compile_options(xvert_monitor PRIVATE ${XVERT_WARNINGS})
 
 add_executable(xvert_listen apps/xvert_listen.cpp apps/fastdds_log.cpp)

@@ -39,7 +39,7 @@ target_include_directories(xvert_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(xvert_msgs PUBLIC fastrtps fastcdr)
 
 add_library(xvert_dds STATIC src/participant.cpp)
-target_link_libraries(xvert_dds PUBLIC xvert_msgs)
+target_link_libraries(xvert_dds PUBLIC xvert_msgs xvert_rt)
 target_compile_options(xvert_dds PRIVATE ${XVERT_WARNINGS})
 
 # The rig file (config/rig.yaml) and the one place it becomes DDS settings

@@ -43,7 +43,7 @@ target_link_libraries(xvert_batch PRIVATE xvert_ranks)
 
 add_library(xvert_rt_node STATIC node/command_check.cpp node/command_path_watch.cpp node/command_writer_gate.cpp node/rt_loop.cpp
   node/dds_bridge.cpp node/thread_placement.cpp node/node_dds.cpp node/responder.cpp node/command_intake.cpp
-  node/truth_recorder.cpp node/tracking_recorder.cpp node/summary_json.cpp node/soak_summary.cpp node/live_lines.cpp
+  node/truth_recorder.cpp node/tracking_recorder.cpp node/soak_summary.cpp node/live_lines.cpp
   node/publisher.cpp node/loop_thread.cpp node/report.cpp node/node.cpp)
 target_include_directories(xvert_rt_node PUBLIC node)
 target_link_libraries(xvert_rt_node PUBLIC xvert_sim_config xvert_rt xvert_dds)

@@ -14,6 +14,7 @@ character literals are blanked before the braces are counted.
 Process code is every file under an `apps/`, `node/`, `emulator/` or `pil/`
 folder and hil_server/src/server.cpp: the programs and the loops they run.
 Exit status 1 when a process function is longer than --limit lines.
+Registered with ctest as graph.function_lengths.
 """
 import argparse
 import os

@@ -226,6 +226,10 @@ def main():
         v.check(f"{p} summaries every {a.summary_every:g} s", ok,
                 f"{len(periodic)} + final {len(finals)}; windows {min(spans, default=0):.1f}-{max(spans, default=0):.1f} s",
                 f">= {n_expected}, +/-5 %")
+    v.check("soak summaries: lines lost to failed writes",
+            r.get("summary_lines_lost", -1) == 0 and h.get("summary_lines_lost", -1) == 0,
+            f"rt_sim {r.get('summary_lines_lost', 'missing')}, hil_server {h.get('summary_lines_lost', 'missing')}"
+            " (the emulator's: its exit code)", "0")
     reps = [s for s in load_jsonl(f"{d}/rt_sim.summary.jsonl") if s.get("type") == "repetition"]
     rep_expected = int(a.duration * rate) // int(round(85.0 * rate))
     if reps:

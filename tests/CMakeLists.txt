@@ -11,10 +11,11 @@ target_include_directories(xvert_alloc_counter PUBLIC support)
 target_compile_options(xvert_alloc_counter PRIVATE ${XVERT_WARNINGS})
 
 # ---- rt: xvert_rt.
-foreach(name spsc_queue latency_histogram clock periodic_timer realtime run_metadata rotating_file)
+foreach(name spsc_queue latency_histogram latency_json sequence_tracker clock periodic_timer realtime run_metadata rotating_file)
   xvert_add_gtest(rt_${name}_test SOURCES rt/${name}_test.cpp LIBS xvert_rt)
 endforeach()
 xvert_add_gtest(rt_alloc_counter_test SOURCES rt/alloc_counter_test.cpp LIBS xvert_rt xvert_alloc_counter)
+xvert_add_gtest(rt_soak_lines_test SOURCES rt/soak_lines_test.cpp LIBS xvert_rt xvert_alloc_counter)
 
 # ---- controllers: xvert_ctrl, xvert_ctrl_config.
 xvert_add_gtest(controllers_filters_test SOURCES controllers/filters_test.cpp LIBS xvert_ctrl)
@@ -161,6 +162,8 @@ xvert_add_gtest(hil_monitor_test SOURCES hil/monitor_test.cpp LIBS xvert_monitor
 # ---- The library graph against its documented order (scripts/check_graph.sh).
 add_test(NAME graph.library_order COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_graph.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(graph.library_order PROPERTIES TIMEOUT 300)
+# ---- No process function over 120 lines (scripts/function_lengths.py).
+add_test(NAME graph.function_lengths COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py ${PROJECT_SOURCE_DIR})
 
 # Benchmarks (Google Benchmark): built with the tests, run by
 # scripts/bench.sh, never timed inside ctest.

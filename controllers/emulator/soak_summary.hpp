@@ -1,16 +1,18 @@
 // Soak summaries (--summary-every-s): a text line on stderr and, with
 // --summary-jsonl, a JSON line per window, with the window's and the run's
-// counts and processing times and the RSS. A window's counts are the
-// differences of the run's counters since the previous Write; the
-// processing-time window is the FC's own (EmulatedFc::ResetWindow after
-// each Write). Formats into stack buffers: Write() does not allocate (the
-// JSON lines' stdio buffer is given by Open).
+// counts and processing times and the RSS, in the rig's one soak-summary
+// form (rt::SoakLines, xvert/rt/soak_lines.hpp: every line flushed, a lost
+// one counted and said once). A window's counts are the differences of the
+// run's counters since the previous Write; the processing-time window is the
+// FC's own (EmulatedFc::ResetWindow after each Write). Write() does not
+// allocate (the JSON lines' stdio buffer is given by Open).
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
+#include <string>
 
 #include "emulated_fc.hpp"
+#include "xvert/rt/soak_lines.hpp"
 
 namespace xvert::emulator {
 
@@ -19,25 +21,20 @@ class SoakSummary {
   SoakSummary() = default;
   SoakSummary(const SoakSummary&) = delete;
   SoakSummary& operator=(const SoakSummary&) = delete;
-  ~SoakSummary() { Close(); }
 
   // The JSON lines go to path through buffer (fully buffered, flushed each
   // line); false when it cannot be opened.
-  bool Open(const char* path, char* buffer, std::size_t size);
-  void Close();
+  bool Open(const std::string& path, char* buffer, std::size_t size);
+  void Close() { lines_.Close(); }
   // The run starts at t0_ns: the first window too.
-  void Start(std::int64_t t0_ns) { t0_ns_ = last_ns_ = t0_ns; }
+  void Start(std::int64_t t0_ns) { lines_.Start(t0_ns); }
   // The window since the previous Write (or Start) ends now.
   void Write(const EmulatedFc& fc, bool final_window);
+  std::uint64_t lines_lost() const { return lines_.lines_lost(); }
 
  private:
-  // The JSON line's "window" and "total" objects, after its head.
-  void WriteJsonCounts(const EmulatedFc::Stats& s, const rt::LatencySummary& w, const rt::LatencySummary& a);
-
-  std::FILE* jsonl_ = nullptr;
-  std::uint64_t index_ = 0;
-  std::int64_t t0_ns_ = 0, last_ns_ = 0;
-  std::uint64_t datagrams_ = 0, valid_ = 0, replies_ = 0, dropped_ = 0, send_failed_ = 0, boots_ = 0;
+  rt::SoakLines lines_{"fc_emulator"};
+  std::uint64_t datagrams_ = 0, replies_ = 0, dropped_ = 0, send_failed_ = 0;  // at the previous Write
 };
 
 }  // namespace xvert::emulator

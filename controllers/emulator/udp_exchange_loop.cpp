@@ -26,7 +26,11 @@ int UdpExchangeLoop::Run() {
   if (summary_ns_ > 0) summary_.Write(fc_, true);
   summary_.Close();
   PrintSummary();
-  return o_.stats_json.empty() ? 0 : WriteJson();
+  const int status = o_.stats_json.empty() ? 0 : WriteJson();
+  if (status != 0 || summary_.lines_lost() == 0) return status;
+  std::fprintf(stderr, "xvert_fc_emulator: %llu soak summary lines were lost to failed writes\n",
+               static_cast<unsigned long long>(summary_.lines_lost()));
+  return 4;
 }
 
 bool UdpExchangeLoop::Open() {
@@ -57,7 +61,7 @@ void UdpExchangeLoop::PrintStartLine() const {
 bool UdpExchangeLoop::OpenSummary() {
   static char buffer[8192];  // the JSON lines' stdio buffer, so that no write allocates one
   if (o_.summary_every_s > 0.0 && !o_.summary_jsonl.empty() &&
-      !summary_.Open(o_.summary_jsonl.c_str(), buffer, sizeof buffer)) {
+      !summary_.Open(o_.summary_jsonl, buffer, sizeof buffer)) {
     std::fprintf(stderr, "xvert_fc_emulator: --summary-jsonl '%s': cannot open for writing\n", o_.summary_jsonl.c_str());
     return false;
   }

@@ -10,7 +10,8 @@
 // (loop_thread.hpp), the start-up line (not with --quiet), the loop until
 // --duration, SIGINT or SIGTERM, the exit summary and the stats JSON. Its
 // exit status: 0; 1 when the stats JSON cannot be written; 2 when the
-// socket or the summary file cannot be opened. The loop is real-time safe:
+// socket or the summary file cannot be opened; 4 when soak summary lines
+// were lost to failed writes. The loop is real-time safe:
 // it never allocates; it writes to stderr only on the first drop of each
 // kind and on a newly rejected source, and the soak lines into a
 // preallocated stdio buffer.

@@ -208,8 +208,11 @@ int Serve(const Flags& f, const hil::ServerOptions& o) {
     }
   }
   if (r.lost_rows()) {
-    std::fprintf(stderr, "xvert_hil_server: latency-log rows were lost (%llu to a full queue, %llu to failed writes)\n",
-                 static_cast<unsigned long long>(r.log_dropped), static_cast<unsigned long long>(r.log_write_lost));
+    std::fprintf(stderr,
+                 "xvert_hil_server: rows were lost (latency log: %llu to a full queue, %llu to failed writes; soak "
+                 "summaries: %llu lines)\n",
+                 static_cast<unsigned long long>(r.log_dropped), static_cast<unsigned long long>(r.log_write_lost),
+                 static_cast<unsigned long long>(r.summary_lines_lost));
     return 4;
   }
   return 0;

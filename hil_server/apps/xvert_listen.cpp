@@ -23,7 +23,6 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
-#include <bitset>
 #include <chrono>
 #include <cinttypes>
 #include <cmath>
@@ -42,6 +41,7 @@
 #include "xvert/rig/security_flags.hpp"
 #include "xvert/msg/topics.hpp"
 #include "xvert/rt/clock.hpp"
+#include "xvert/rt/sequence_tracker.hpp"
 #include "xvert/rt/stop_signal_watcher.hpp"
 
 namespace {
@@ -64,53 +64,6 @@ struct Options {
   std::int64_t expect = -1;  // --expect-count (-1: none)
   bool no_security = false;
   std::string security_dir, rig_path = std::string(XVERT_SOURCE_DIR) + "/config/rig.yaml";
-};
-
-// Sequence-number accounting for one run (run_id) of the writer. A sample
-// above the highest so far counts the numbers it skips as missing; one
-// below it, inside the window, is either a duplicate or a late arrival that
-// fills a gap counted earlier.
-class SeqTracker {
- public:
-  void Add(std::uint64_t seq) {
-    if (!started_) {
-      started_ = true;
-      first_ = max_ = seq;
-      seen_.reset();
-      seen_.set(seq % kWindow);
-      return;
-    }
-    if (seq > max_) {
-      const std::uint64_t jump = seq - max_;
-      missing_ += jump - 1;
-      for (std::uint64_t s = max_ + 1; s < seq && s - max_ <= kWindow; ++s) seen_.reset(s % kWindow);
-      seen_.set(seq % kWindow);
-      max_ = seq;
-    } else if (max_ - seq < kWindow && seq >= first_) {
-      if (seen_.test(seq % kWindow)) {
-        ++duplicates_;
-      } else {
-        seen_.set(seq % kWindow);
-        ++reordered_;
-        --missing_;
-      }
-    } else {
-      ++reordered_;  // older than the window or the first: cannot tell more
-    }
-  }
-  bool started() const { return started_; }
-  std::uint64_t first() const { return first_; }
-  std::uint64_t last() const { return max_; }
-  std::uint64_t missing() const { return missing_; }
-  std::uint64_t duplicates() const { return duplicates_; }
-  std::uint64_t reordered() const { return reordered_; }
-
- private:
-  static constexpr std::uint64_t kWindow = 4096;
-  bool started_ = false;
-  std::uint64_t first_ = 0, max_ = 0;
-  std::uint64_t missing_ = 0, duplicates_ = 0, reordered_ = 0;
-  std::bitset<kWindow> seen_;
 };
 
 // What each topic offers: a run id, a +1 sequence number, a send stamp.
@@ -147,9 +100,11 @@ std::int64_t Percentile(const std::vector<std::int64_t>& sorted, double p) {
 }
 
 // The running account of one topic's samples in a Summary: the count, the
-// sequence numbers of each run of the writer (a new run_id starts its own
-// numbering; the last run's first and last are kept), the one-way latency
-// of the stamped topics, the rate between the first and the last sample.
+// runs of the writer, the sequence numbers by the project's one accounting
+// (xvert/rt/sequence_tracker.hpp: a new run_id starts its own numbering
+// unless it carries a soak's seqs on; the last run's first and highest are
+// kept), the one-way latency of the stamped topics, the rate between the
+// first and the last sample.
 class Account {
  public:
   explicit Account(Summary* s) : s_(*s) {}
@@ -158,23 +113,22 @@ class Account {
     if (s_.received == 0) first_rx_ns_ = rx_ns;
     last_rx_ns_ = rx_ns;
     ++s_.received;
-    if (!run_ || *run_ != f.run_id) {  // a new run of the writer starts its own numbering
-      AddRunCounts();
-      seq_ = SeqTracker();
+    if (!run_ || *run_ != f.run_id) {
       run_ = f.run_id;
       ++s_.runs;
     }
-    if (f.seq) seq_.Add(*f.seq);
+    if (f.seq) seq_.Add(f.run_id, *f.seq);
     if (f.send_mono_ns) s_.latency_ns.push_back(rx_ns - static_cast<std::int64_t>(*f.send_mono_ns));
   }
 
-  // After the last sample: the last run's counts and sequence numbers.
+  // After the last sample: the sequence counts, the last run's numbers.
   void CloseRun() {
-    AddRunCounts();
-    if (seq_.started()) {
-      s_.first_seq = seq_.first();
-      s_.last_seq = seq_.last();
-    }
+    if (!seq_.started()) return;
+    s_.gaps = seq_.missing();
+    s_.duplicates = seq_.duplicates();
+    s_.reordered = seq_.reordered();
+    s_.first_seq = seq_.first_seq();
+    s_.last_seq = seq_.max_seq();
   }
 
   // Then: the rate, and the latencies sorted.
@@ -185,14 +139,8 @@ class Account {
   }
 
  private:
-  void AddRunCounts() {
-    s_.gaps += seq_.missing();
-    s_.duplicates += seq_.duplicates();
-    s_.reordered += seq_.reordered();
-  }
-
   Summary& s_;
-  SeqTracker seq_;
+  rt::SequenceTracker seq_;
   std::optional<std::uint32_t> run_;
   std::int64_t first_rx_ns_ = 0, last_rx_ns_ = 0;
 };

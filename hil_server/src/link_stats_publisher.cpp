@@ -3,21 +3,11 @@
 #include <cinttypes>
 #include <cstdio>
 
+#include "xvert/dds/latency_summary.hpp"
+
 namespace xvert::hil {
 
 namespace {
-
-msg::LatencySummary ToMsg(const rt::LatencySummary& s) {
-  msg::LatencySummary m;
-  m.count(s.count);
-  m.min_ns(s.min_ns);
-  m.p50_ns(s.p50_ns);
-  m.p90_ns(s.p90_ns);
-  m.p99_ns(s.p99_ns);
-  m.p999_ns(s.p999_ns);
-  m.max_ns(s.max_ns);
-  return m;
-}
 
 void PrintStatusLine(const msg::LinkStats& m, std::uint64_t rejected, const rt::LatencySummary& w, double jitter_ns) {
   std::fprintf(stderr,
@@ -50,12 +40,12 @@ void LinkStatsPublisher::Publish(const LinkSession& session, std::uint64_t rejec
   m.rejected_packets(rejected);
   m.fc_reboots(t.reboots);
   m.jitter_ns(monitor.jitter_ns());
-  m.rtt_window(ToMsg(rtt_window_.Summary()));
-  m.rtt_total(ToMsg(session.rtt_total().Summary()));
-  m.fc_proc_total(ToMsg(session.fc_total().Summary()));
-  m.network_total(ToMsg(session.network_total().Summary()));
-  m.server_downlink_total(ToMsg(server_time.downlink().Summary()));
-  m.server_uplink_total(ToMsg(server_time.uplink().Summary()));
+  m.rtt_window(dds::ToMsg(rtt_window_.Summary()));
+  m.rtt_total(dds::ToMsg(session.rtt_total().Summary()));
+  m.fc_proc_total(dds::ToMsg(session.fc_total().Summary()));
+  m.network_total(dds::ToMsg(session.network_total().Summary()));
+  m.server_downlink_total(dds::ToMsg(server_time.downlink().Summary()));
+  m.server_uplink_total(dds::ToMsg(server_time.uplink().Summary()));
   writer_.Write(m);
   if (progress_) PrintStatusLine(m, rejected, rtt_window_.Summary(), monitor.jitter_ns());
   rtt_window_.Reset();

@@ -150,23 +150,8 @@ void MonitorAggregator::Count(MonTopic t, std::int64_t rx_ns) {
   s.last_rx_ns = rx_ns;
 }
 
-// A new run (run_id) restarts the numbering; within a run, a number above
-// the highest so far counts the ones it skips as gaps, and one at or below
-// it (a duplicate, a late sample, a failsafe command for an older frame) is
-// out of order.
 void MonitorAggregator::Sequence(MonTopic t, std::uint32_t run_id, std::uint64_t seq) {
-  SeqState& q = streams_[Index(t)].seq;
-  Stream& s = streams_[Index(t)];
-  if (!q.started || q.run_id != run_id) {
-    q = {true, run_id, seq};
-    return;
-  }
-  if (seq > q.max_seq) {
-    s.gaps += seq - q.max_seq - 1;
-    q.max_seq = seq;
-  } else {
-    ++s.out_of_order;
-  }
+  streams_[Index(t)].seq.Add(run_id, seq);
 }
 
 const MonitorAggregator::RefSlot* MonitorAggregator::Ref(std::uint32_t run_id, std::uint64_t seq) const {
@@ -288,8 +273,8 @@ MonitorSnapshot MonitorAggregator::Snapshot(std::int64_t now_ns) const {
     f.in_window = in.in_window;
     f.rate_hz = double(in.in_window) / window_s;
     f.age_ns = Age(static_cast<MonTopic>(i), now_ns);
-    f.gaps = in.gaps;
-    f.out_of_order = in.out_of_order;
+    f.gaps = in.seq.missing();
+    f.out_of_order = in.seq.duplicates() + in.seq.reordered();
   }
   s.commands_by_source_window = by_source_window_;
   s.commands_by_source_total = by_source_total_;

@@ -14,14 +14,6 @@ std::string LatencyLine(const char* name, const rt::LatencySummary& s) {
   return b;
 }
 
-std::string LatencyJson(const rt::LatencySummary& s) {
-  std::ostringstream os;
-  os << "{\"count\": " << s.count << ", \"min_ns\": " << s.min_ns << ", \"p50_ns\": " << s.p50_ns
-     << ", \"p90_ns\": " << s.p90_ns << ", \"p99_ns\": " << s.p99_ns << ", \"p999_ns\": " << s.p999_ns
-     << ", \"max_ns\": " << s.max_ns << "}";
-  return os.str();
-}
-
 std::string ReassemblyText(const link::Reassembler::Counters& c) {
   std::ostringstream os;
   os << "complete " << c.complete << ", dropped incomplete " << c.dropped_incomplete << ", duplicate fragments "

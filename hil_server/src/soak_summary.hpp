@@ -3,20 +3,21 @@
 // grid skips ahead), and once more at the end (final). Each is a text line
 // on stderr and, with summary_jsonl_path, a JSON line there, with the
 // window's (since the previous summary) and the whole run's counts and
-// round-trip percentiles, the jitter and the process's RSS.
+// round-trip percentiles, the jitter and the process's RSS, in the rig's one
+// soak-summary form (rt::SoakLines, xvert/rt/soak_lines.hpp: every line
+// flushed, a lost one counted and said once).
 //
 // Threads: the uplink thread only. Not real-time safe (formats strings,
 // reads /proc): it runs between exchanges, a few times a minute.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <string>
 
 #include "xvert/hil/link_monitor.hpp"
 #include "xvert/hil/server.hpp"
 #include "xvert/rt/latency_histogram.hpp"
-#include "xvert/rt/process_memory.hpp"
+#include "xvert/rt/soak_lines.hpp"
 
 namespace xvert::hil {
 
@@ -32,7 +33,6 @@ struct SoakTotals {
 class SoakSummary {
  public:
   SoakSummary(const ServerOptions& o, std::int64_t start_ns);
-  ~SoakSummary() { Close(); }
   SoakSummary(const SoakSummary&) = delete;
   SoakSummary& operator=(const SoakSummary&) = delete;
 
@@ -50,20 +50,20 @@ class SoakSummary {
   void RecordRtt(std::int64_t rtt_ns) { rtt_window_.Record(rtt_ns); }
   // Writes one, at now_ns, of the totals then; starts the next window.
   void Write(bool final_window, std::int64_t now_ns, const SoakTotals& t);
-  std::uint64_t written() const { return written_; }
+  std::uint64_t written() const { return lines_.index(); }
+  std::uint64_t lines_lost() const { return lines_.lines_lost(); }
 
  private:
-  void WriteJson(bool final_window, std::int64_t now_ns, const SoakTotals& t, const rt::LatencySummary& w,
-                 const rt::ProcessMemory& mem);
+  // The live line of summary `index` (after the JSON line: the memory it read).
+  void PrintLine(bool final_window, std::uint64_t index, double window_s, const SoakTotals& t,
+                 const rt::LatencySummary& w) const;
 
   const std::string jsonl_path_;
   const std::int64_t period_ns_;
-  const std::int64_t start_ns_;
-  std::FILE* jsonl_ = nullptr;
-  std::int64_t next_ns_, last_ns_;
+  std::int64_t next_ns_;
+  rt::SoakLines lines_{"hil_server"};
   SoakTotals previous_;                // at the previous summary
   rt::LatencyHistogram rtt_window_;
-  std::uint64_t written_ = 0;
 };
 
 }  // namespace xvert::hil

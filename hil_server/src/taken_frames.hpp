@@ -1,12 +1,9 @@
 // What the DDS hop delivered to the server: every SensorFrame taken, and the
-// gaps in a run's sequence (frames rt_sim published that never arrived: the
-// periodic streams are best effort).
-//
-// The first frame the server ever takes may be in the middle of a run (a
-// restarted server joins the simulator's run where it is): the frames before
-// it were not its own, and joined_at_seq says where it joined. A soak's next
-// repetition is the next run id with the seqs carrying on: a gap across the
-// boundary is missed frames. Any other new run counts from its seq 0.
+// frames of a run that never arrived (the periodic streams are best effort),
+// by the project's one sequence accounting (xvert/rt/sequence_tracker.hpp):
+// a restarted server joins the simulator's run where it is (joined_at_seq),
+// a soak's next repetition carries the seqs on, any other new run counts
+// from its seq 0, and a frame that arrives late fills its gap.
 //
 // Threads: Count on the downlink thread only; the counts from any thread.
 // Real-time safe.
@@ -14,6 +11,8 @@
 
 #include <atomic>
 #include <cstdint>
+
+#include "xvert/rt/sequence_tracker.hpp"
 
 namespace xvert::hil {
 
@@ -30,9 +29,7 @@ class TakenFrames {
  private:
   std::atomic<std::uint64_t> taken_{0}, missed_{0};
   std::atomic<std::int64_t> joined_at_seq_{-1};
-  std::uint32_t run_ = 0;    // the run of the newest frame taken
-  std::uint64_t next_ = 0;   // the seq expected next in it
-  bool any_ = false;
+  rt::SequenceTracker seq_;
 };
 
 }  // namespace xvert::hil

@@ -124,6 +124,7 @@ void UplinkThread::Close(ServerResult* r) {
   r->commands_published = commands_.published();
   r->log_dropped = rows_.dropped();
   r->summaries = soak_.written();
+  r->summary_lines_lost = soak_.lines_lost();
 }
 
 }  // namespace xvert::hil

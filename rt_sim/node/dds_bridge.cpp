@@ -1,5 +1,7 @@
 #include "dds_bridge.hpp"
 
+#include "xvert/dds/latency_summary.hpp"
+
 namespace xvert::sim::node {
 
 msg::SensorFrame ToMsg(const FramePod& p) {
@@ -36,18 +38,6 @@ msg::VehicleState ToMsg(const StatePod& p) {
   return m;
 }
 
-msg::LatencySummary ToMsg(const SummaryPod& p) {
-  msg::LatencySummary m;
-  m.count(p.count);
-  m.min_ns(p.min_ns);
-  m.p50_ns(p.p50_ns);
-  m.p90_ns(p.p90_ns);
-  m.p99_ns(p.p99_ns);
-  m.p999_ns(p.p999_ns);
-  m.max_ns(p.max_ns);
-  return m;
-}
-
 msg::LoopStats ToMsg(const LoopStatsPod& p) {
   msg::LoopStats m;
   m.run_id(p.run_id);
@@ -62,12 +52,12 @@ msg::LoopStats ToMsg(const LoopStatsPod& p) {
   m.command_timeouts(p.command_timeouts);
   m.commands_received(p.commands_received);
   m.frames_dropped(p.frames_dropped);
-  m.wakeup_window(ToMsg(p.wakeup_window));
-  m.wakeup_total(ToMsg(p.wakeup_total));
-  m.compute_total(ToMsg(p.compute_total));
+  m.wakeup_window(dds::ToMsg(p.wakeup_window));
+  m.wakeup_total(dds::ToMsg(p.wakeup_total));
+  m.compute_total(dds::ToMsg(p.compute_total));
   m.command_age_hist(p.command_age_hist);
   m.no_command_steps(p.no_command_steps);
-  m.loop_delay_total(ToMsg(p.loop_delay));
+  m.loop_delay_total(dds::ToMsg(p.loop_delay));
   m.apply_mode(p.apply_mode);
   m.commands_stale(p.commands_stale);
   m.commands_rejected(p.commands_rejected);

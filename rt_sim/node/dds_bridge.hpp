@@ -11,7 +11,6 @@ namespace xvert::sim::node {
 
 msg::SensorFrame ToMsg(const FramePod& p);
 msg::VehicleState ToMsg(const StatePod& p);
-msg::LatencySummary ToMsg(const SummaryPod& p);
 msg::LoopStats ToMsg(const LoopStatsPod& p);
 CommandPod FromMsg(const msg::ActuatorCommand& m);
 

@@ -7,6 +7,8 @@
 #include <array>
 #include <cstdint>
 
+#include "xvert/rt/latency_histogram.hpp"
+
 namespace xvert::sim::node {
 
 enum class CommandSource : std::uint8_t { kSil = 0, kFc = 1, kFailsafe = 2 };
@@ -58,10 +60,8 @@ struct StatePod {
   std::array<float, 3> u_att{};  // delta_a, delta_e, tau_r applied over the step
 };
 
-struct SummaryPod {
-  std::uint64_t count = 0;
-  std::int64_t min_ns = 0, p50_ns = 0, p90_ns = 0, p99_ns = 0, p999_ns = 0, max_ns = 0;
-};
+// A latency distribution, as the histograms summarise it (trivially copyable).
+using SummaryPod = rt::LatencySummary;
 
 inline constexpr int kCommandAgeBins = 16;
 inline constexpr int kCommandRejectReasons = 6;  // command_check.hpp's CommandReject

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "node.hpp"
-#include "summary_json.hpp"
+#include "xvert/rt/latency_json.hpp"
 
 namespace xvert::sim::node {
 
@@ -150,13 +150,13 @@ void HeaderJson(std::ostream& os, const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"dds_priority\": " << (r.dds_priority_granted ? o.dds_priority : 0)
      << ",\n  \"cpu_dma_latency_us\": " << r.cpu_dma_latency_us << ",\n  \"realtime_note\": " << rt::JsonQuote(r.grant.note)
      << ",\n  \"config_hash\": " << rt::JsonQuote(o.config_hash)
-     << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << SummaryJson(s.wakeup_total)
-     << ",\n  \"compute_time\": " << SummaryJson(s.compute_total)
-     << ",\n  \"command_dds_back\": " << SummaryJson(s.command_dds_back)
-     << ",\n  \"command_wait\": " << SummaryJson(s.command_wait)
-     << ",\n  \"frame_to_command\": " << SummaryJson(s.frame_to_command)
-     << ",\n  \"frame_sampled_to_sent\": " << SummaryJson(s.frame_sampled_to_sent)
-     << ",\n  \"loop_delay\": " << SummaryJson(s.loop_delay);
+     << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << rt::LatencyJson(s.wakeup_total)
+     << ",\n  \"compute_time\": " << rt::LatencyJson(s.compute_total)
+     << ",\n  \"command_dds_back\": " << rt::LatencyJson(s.command_dds_back)
+     << ",\n  \"command_wait\": " << rt::LatencyJson(s.command_wait)
+     << ",\n  \"frame_to_command\": " << rt::LatencyJson(s.frame_to_command)
+     << ",\n  \"frame_sampled_to_sent\": " << rt::LatencyJson(s.frame_sampled_to_sent)
+     << ",\n  \"loop_delay\": " << rt::LatencyJson(s.loop_delay);
 }
 
 // JSON: how commands took effect, what was refused, the failsafe.

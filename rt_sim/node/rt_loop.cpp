@@ -17,14 +17,6 @@ const char* ToString(Mode m) {
   return "?";
 }
 
-namespace {
-
-SummaryPod ToPod(const rt::LatencySummary& s) {
-  return {s.count, s.min_ns, s.p50_ns, s.p90_ns, s.p99_ns, s.p999_ns, s.max_ns};
-}
-
-}  // namespace
-
 RtLoop::RtLoop(const Config& c)
     : cfg_(c),
       sim_(c.sim),
@@ -320,14 +312,14 @@ bool RtLoop::Step(const rt::PeriodicTimer::Tick* tick) {
 
 LoopStatsPod RtLoop::Snapshot() const {
   LoopStatsPod p = counters_;
-  p.wakeup_window = ToPod(wakeup_window_.Summary());
-  p.wakeup_total = ToPod(wakeup_total_.Summary());
-  p.compute_total = ToPod(compute_total_.Summary());
-  p.command_dds_back = ToPod(command_dds_back_.Summary());
-  p.command_wait = ToPod(command_wait_.Summary());
-  p.frame_to_command = ToPod(frame_to_command_.Summary());
-  p.loop_delay = ToPod(loop_delay_total_.Summary());
-  p.frame_sampled_to_sent = ToPod(frame_sampled_to_sent_.Summary());
+  p.wakeup_window = wakeup_window_.Summary();
+  p.wakeup_total = wakeup_total_.Summary();
+  p.compute_total = compute_total_.Summary();
+  p.command_dds_back = command_dds_back_.Summary();
+  p.command_wait = command_wait_.Summary();
+  p.frame_to_command = frame_to_command_.Summary();
+  p.loop_delay = loop_delay_total_.Summary();
+  p.frame_sampled_to_sent = frame_sampled_to_sent_.Summary();
   p.commands_stale = timeline_.stale();
   p.stale_events = watch_.events();
   p.failsafe_periods = watch_.stale_periods();
@@ -340,10 +332,10 @@ LoopStatsPod RtLoop::Snapshot() const {
 LoopStatsPod RtLoop::CloseSummaryWindow() {
   LoopStatsPod p = Snapshot();
   p.summary = true;
-  p.wakeup_summary_window = ToPod(wakeup_summary_.Summary());
-  p.compute_summary_window = ToPod(compute_summary_.Summary());
-  p.frame_to_command_summary_window = ToPod(frame_to_command_summary_.Summary());
-  p.loop_delay_summary_window = ToPod(loop_delay_summary_.Summary());
+  p.wakeup_summary_window = wakeup_summary_.Summary();
+  p.compute_summary_window = compute_summary_.Summary();
+  p.frame_to_command_summary_window = frame_to_command_summary_.Summary();
+  p.loop_delay_summary_window = loop_delay_summary_.Summary();
   loop_delay_summary_.Reset();
   wakeup_summary_.Reset();
   compute_summary_.Reset();

@@ -1,68 +1,66 @@
 #include "soak_summary.hpp"
 
-#include <cerrno>
+#include <array>
 #include <cinttypes>
-#include <cstring>
+#include <cstdio>
 #include <sstream>
 
-#include "summary_json.hpp"
 #include "xvert/rt/clock.hpp"
 
 namespace xvert::sim::node {
 
 bool SoakSummary::Open(const NodeOptions& o, std::string* error) {
-  if (o.loop.summary_period_steps <= 0 || o.summary_jsonl_path.empty()) return true;
-  jsonl_ = std::fopen(o.summary_jsonl_path.c_str(), "w");
-  if (jsonl_) return true;
-  *error = o.summary_jsonl_path + ": cannot open for writing";
-  return false;
+  if (o.loop.summary_period_steps <= 0) return true;
+  return lines_.Open(o.summary_jsonl_path, error);
 }
 
-void SoakSummary::Start() { t0_ns_ = last_ns_ = rt::MonotonicNs(); }
+void SoakSummary::Start() { lines_.Start(rt::MonotonicNs()); }
 
-void SoakSummary::Close() {
-  if (jsonl_) std::fclose(jsonl_);
-  jsonl_ = nullptr;
-}
+void SoakSummary::Close() { lines_.Close(); }
 
 void SoakSummary::Finish(NodeResult* r) {
   Close();
-  r->summary_lines_lost = lines_lost_;
-}
-
-std::string SoakSummary::Counts(const LoopStatsPod& c, const LoopStatsPod& p, std::uint64_t frames,
-                                std::uint64_t taken) {
-  std::ostringstream os;
-  os << "\"steps\": " << c.steps - p.steps << ", \"frames_published\": " << frames
-     << ", \"commands_taken\": " << taken << ", \"commands_received\": " << c.commands_received - p.commands_received
-     << ", \"no_command_steps\": " << c.no_command_steps - p.no_command_steps
-     << ", \"command_timeouts\": " << c.command_timeouts - p.command_timeouts
-     << ", \"overruns\": " << c.overruns - p.overruns << ", \"missed_deadlines\": " << c.missed_deadlines - p.missed_deadlines
-     << ", \"frames_dropped\": " << c.frames_dropped - p.frames_dropped
-     << ", \"states_dropped\": " << c.states_dropped - p.states_dropped << ", \"command_age_hist\": [";
-  for (int i = 0; i < kCommandAgeBins; ++i) {
-    const auto b = static_cast<size_t>(i);
-    os << (i ? ", " : "") << c.command_age_hist[b] - p.command_age_hist[b];
-  }
-  os << "]";
-  return os.str();
+  r->summary_lines_lost = lines_.lines_lost();
 }
 
 void SoakSummary::Write(const LoopStatsPod& st, bool final_window, std::uint64_t frames, std::uint64_t taken,
                         const RepetitionStats& reps) {
   const std::int64_t now = rt::MonotonicNs();
-  const rt::ProcessMemory mem = rt::ReadProcessMemory();
-  PrintLine(st, final_window, frames, reps, now, mem);
-  if (jsonl_) Put(JsonLine(st, final_window, frames, taken, reps, now, mem));
-  ++index_;
-  last_ns_ = now;
+  const rt::SoakCount counts[] = {
+      {"steps", &st.steps},
+      {"frames_published", &frames},
+      {"commands_taken", &taken},
+      {"commands_received", &st.commands_received},
+      {"no_command_steps", &st.no_command_steps},
+      {"command_timeouts", &st.command_timeouts},
+      {"overruns", &st.overruns},
+      {"missed_deadlines", &st.missed_deadlines},
+      {"frames_dropped", &st.frames_dropped},
+      {"states_dropped", &st.states_dropped},
+      {"command_age_hist", st.command_age_hist.data(), kCommandAgeBins},
+  };
+  const rt::SoakDistribution dists[] = {
+      {"wakeup", st.wakeup_summary_window, st.wakeup_total},
+      {"compute", st.compute_summary_window, st.compute_total},
+      {"frame_to_command", st.frame_to_command_summary_window, st.frame_to_command},
+      {"loop_delay", st.loop_delay_summary_window, st.loop_delay},
+  };
+  const rt::SoakNumber head[] = {{"sim_time_s", st.sim_time_s}};
+  std::ostringstream tail;
+  tail.precision(9);
+  tail << "\"repetitions\": {\"completed\": " << reps.completed << ", \"valid\": " << reps.valid
+       << ", \"ground_contact\": " << reps.ground_contact << ", \"last_rms_q_mean\": " << reps.last.rms_q_mean
+       << ", \"last_mu_mean\": " << reps.last.mu_mean << ", \"worst_rms_q_mean\": " << reps.rms_q_mean_worst << "}";
+  const std::uint64_t index = lines_.index();
+  const double window_s = lines_.window_s(now);
+  lines_.Write(final_window, now, counts, dists, head, {}, tail.str().c_str());
+  PrintLine(st, final_window, frames, reps, index, window_s);
   prev_ = st;
   prev_frames_ = frames;
-  prev_taken_ = taken;
 }
 
 void SoakSummary::PrintLine(const LoopStatsPod& st, bool final_window, std::uint64_t frames,
-                            const RepetitionStats& reps, std::int64_t now, const rt::ProcessMemory& mem) const {
+                            const RepetitionStats& reps, std::uint64_t index, double window_s) const {
   const double age0 = st.steps > prev_.steps ? 100.0 * double(st.command_age_hist[0] - prev_.command_age_hist[0]) /
                                                    double(st.steps - prev_.steps)
                                              : 0.0;
@@ -71,7 +69,7 @@ void SoakSummary::PrintLine(const LoopStatsPod& st, bool final_window, std::uint
                ", commands %" PRIu64 ", timeouts %" PRIu64 ", overruns %" PRIu64 ", missed %" PRIu64
                " | wake-up [us] window p50 %.0f p99 %.0f p99.9 %.0f max %.0f, total p99 %.0f max %.0f | frame->command "
                "p50 %.0f p99 %.0f | loop delay p50 %.0f p99 %.0f | age 0: %.1f %% | RSS %.1f MiB | repetitions %" PRIu64 "\n",
-               index_, final_window ? " (final)" : "", double(now - last_ns_) * 1e-9, st.steps - prev_.steps, st.steps,
+               index, final_window ? " (final)" : "", window_s, st.steps - prev_.steps, st.steps,
                frames - prev_frames_, st.commands_received - prev_.commands_received,
                st.command_timeouts - prev_.command_timeouts, st.overruns - prev_.overruns,
                st.missed_deadlines - prev_.missed_deadlines, double(st.wakeup_summary_window.p50_ns) * 1e-3,
@@ -80,41 +78,7 @@ void SoakSummary::PrintLine(const LoopStatsPod& st, bool final_window, std::uint
                double(st.wakeup_total.max_ns) * 1e-3, double(st.frame_to_command_summary_window.p50_ns) * 1e-3,
                double(st.frame_to_command_summary_window.p99_ns) * 1e-3,
                double(st.loop_delay_summary_window.p50_ns) * 1e-3, double(st.loop_delay_summary_window.p99_ns) * 1e-3,
-               age0, double(mem.rss_kib) / 1024.0,
-               reps.completed);
-}
-
-std::string SoakSummary::JsonLine(const LoopStatsPod& st, bool final_window, std::uint64_t frames,
-                                  std::uint64_t taken, const RepetitionStats& reps, std::int64_t now,
-                                  const rt::ProcessMemory& mem) const {
-  const LoopStatsPod zero{};
-  std::ostringstream os;
-  os.precision(9);
-  os << "{\"process\": \"rt_sim\", \"type\": \"summary\", \"index\": " << index_
-     << ", \"final\": " << (final_window ? "true" : "false") << ", \"unix_s\": " << std::fixed
-     << double(rt::RealtimeNs()) * 1e-9 << std::defaultfloat
-     << ", \"elapsed_s\": " << double(now - t0_ns_) * 1e-9 << ", \"window_s\": " << double(now - last_ns_) * 1e-9
-     << ", \"sim_time_s\": " << st.sim_time_s << ", \"rss_kib\": " << mem.rss_kib
-     << ", \"hwm_kib\": " << mem.hwm_kib << ",\n \"window\": {"
-     << Counts(st, prev_, frames - prev_frames_, taken - prev_taken_)
-     << ", \"wakeup\": " << SummaryJson(st.wakeup_summary_window)
-     << ", \"compute\": " << SummaryJson(st.compute_summary_window)
-     << ", \"frame_to_command\": " << SummaryJson(st.frame_to_command_summary_window)
-     << ", \"loop_delay\": " << SummaryJson(st.loop_delay_summary_window) << "},\n \"total\": {"
-     << Counts(st, zero, frames, taken) << ", \"wakeup\": " << SummaryJson(st.wakeup_total)
-     << ", \"compute\": " << SummaryJson(st.compute_total)
-     << ", \"frame_to_command\": " << SummaryJson(st.frame_to_command)
-     << ", \"loop_delay\": " << SummaryJson(st.loop_delay) << "},\n \"repetitions\": {\"completed\": "
-     << reps.completed << ", \"valid\": " << reps.valid << ", \"ground_contact\": " << reps.ground_contact
-     << ", \"last_rms_q_mean\": " << reps.last.rms_q_mean << ", \"last_mu_mean\": " << reps.last.mu_mean
-     << ", \"worst_rms_q_mean\": " << reps.rms_q_mean_worst << "}}";
-  std::string line = os.str();
-  // One object per line (JSON Lines): the breaks above are for the source only.
-  for (char& c : line) {
-    if (c == '\n') c = ' ';
-  }
-  line += '\n';
-  return line;
+               age0, double(lines_.memory().rss_kib) / 1024.0, reps.completed);
 }
 
 void SoakSummary::WriteRepetition(std::uint64_t rep, bool valid, const TrackingMetrics& m, bool touched) {
@@ -127,7 +91,7 @@ void SoakSummary::WriteRepetition(std::uint64_t rep, bool valid, const TrackingM
   } else {
     std::fprintf(stderr, "[rt_sim] repetition %" PRIu64 ": no metrics (a ground-truth sample was lost)\n", rep);
   }
-  if (!jsonl_) return;
+  if (!lines_.is_open()) return;
   std::ostringstream os;
   os << "{\"process\": \"rt_sim\", \"type\": \"repetition\", \"repetition\": " << rep
      << ", \"unix_s\": " << std::fixed << double(rt::RealtimeNs()) * 1e-9 << std::defaultfloat
@@ -135,14 +99,8 @@ void SoakSummary::WriteRepetition(std::uint64_t rep, bool valid, const TrackingM
      << ", " << m.rms_q[2] << "], \"rms_q_mean\": " << m.rms_q_mean << ", \"mu\": [" << m.mu[0] << ", " << m.mu[1]
      << ", " << m.mu[2] << "], \"mu_mean\": " << m.mu_mean
      << ", \"ground_contact_in_flight\": " << (touched ? "true" : "false") << "}\n";
-  Put(os.str());
-}
-
-void SoakSummary::Put(const std::string& line) {
-  const bool ok = std::fputs(line.c_str(), jsonl_) >= 0 && std::fflush(jsonl_) == 0;
-  if (ok) return;
-  if (++lines_lost_ == 1) std::fprintf(stderr, "[rt_sim] soak summaries: LINES ARE BEING LOST: %s\n", std::strerror(errno));
-  std::clearerr(jsonl_);
+  const std::string line = os.str();
+  lines_.Put(line.data(), line.size());
 }
 
 }  // namespace xvert::sim::node

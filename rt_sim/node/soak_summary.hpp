@@ -5,17 +5,16 @@
 // beside the whole run's, the process's memory and the repetitions so far;
 // per repetition of a repeating maneuver, a line with its tracking metrics.
 //
-// Each JSON line is flushed; a line that did not reach the kernel whole is
-// counted lost (said once, live). A torn line is possible only on a failed
-// flush; the project's readers skip a line that does not parse and count it.
+// The JSON lines are the rig's one soak-summary form, written by
+// rt::SoakLines (xvert/rt/soak_lines.hpp): flushed each, a line that did not
+// reach the kernel whole counted lost and said once, live.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <string>
 
 #include "node.hpp"
-#include "xvert/rt/process_memory.hpp"
+#include "xvert/rt/soak_lines.hpp"
 
 namespace xvert::sim::node {
 
@@ -24,7 +23,6 @@ class SoakSummary {
   SoakSummary() = default;
   SoakSummary(const SoakSummary&) = delete;
   SoakSummary& operator=(const SoakSummary&) = delete;
-  ~SoakSummary() { Close(); }
 
   // Opens the JSON lines file when summaries are on and a path is given.
   // False with *error set when it cannot be opened.
@@ -40,21 +38,13 @@ class SoakSummary {
   void Finish(NodeResult* r);
 
  private:
-  // The window's counts as JSON members: those of c less those of p.
-  static std::string Counts(const LoopStatsPod& c, const LoopStatsPod& p, std::uint64_t frames, std::uint64_t taken);
+  // The live line of summary `index`, after Write (the memory it read).
   void PrintLine(const LoopStatsPod& st, bool final_window, std::uint64_t frames, const RepetitionStats& reps,
-                 std::int64_t now_ns, const rt::ProcessMemory& mem) const;
-  std::string JsonLine(const LoopStatsPod& st, bool final_window, std::uint64_t frames, std::uint64_t taken,
-                       const RepetitionStats& reps, std::int64_t now_ns, const rt::ProcessMemory& mem) const;
-  void Put(const std::string& line);
+                 std::uint64_t index, double window_s) const;
 
-  std::FILE* jsonl_ = nullptr;
-  std::uint64_t index_ = 0;
-  std::int64_t t0_ns_ = 0;
-  std::int64_t last_ns_ = 0;
+  rt::SoakLines lines_{"rt_sim"};
   LoopStatsPod prev_;
-  std::uint64_t prev_frames_ = 0, prev_taken_ = 0;
-  std::uint64_t lines_lost_ = 0;
+  std::uint64_t prev_frames_ = 0;
 };
 
 }  // namespace xvert::sim::node

@@ -1,17 +1,20 @@
 # xvert_rt: the generic real-time library (xvert::rt): clocks, periodic
-# timer, SCHED_FIFO / mlockall / affinity, SPSC queue, latency histogram,
-# rotating files, stop signal (a flag, or a watcher thread), process memory,
-# run metadata. A leaf: libc and pthread only (zlib, optional, to read
+# timer, SCHED_FIFO / mlockall / affinity, SPSC queue, latency histogram
+# (and its JSON form), sequence accounting, rotating files, soak summary
+# lines, stop signal (a flag, or a watcher thread), process memory, run
+# metadata. A leaf: libc and pthread only (zlib, optional, to read
 # /proc/config.gz for the preemption model).
 find_package(Threads REQUIRED)
 add_library(xvert_rt STATIC
   src/latency_histogram.cpp
+  src/latency_json.cpp
   src/periodic_timer.cpp
   src/realtime.cpp
   src/run_metadata.cpp
   src/stop_signal.cpp
   src/stop_signal_watcher.cpp
   src/rotating_file.cpp
+  src/soak_lines.cpp
   src/process_memory.cpp
 )
 target_include_directories(xvert_rt PUBLIC include)

@@ -144,12 +144,12 @@ TEST(MonitorAggregator, CountsGapsAndOutOfOrderWithinARun) {
   std::int64_t t = kT0;
   for (std::uint64_t k : {0, 1, 2, 5, 4, 5, 6}) a.OnFrame(Frame(1, k), t += kMs);
   MonitorSnapshot s = a.Snapshot(t);
-  EXPECT_EQ(Of(s, MonTopic::kSensorFrame).gaps, 2u);          // 3 and 4 skipped when 5 came
+  EXPECT_EQ(Of(s, MonTopic::kSensorFrame).gaps, 1u);          // 3 and 4 skipped when 5 came, 4 came late
   EXPECT_EQ(Of(s, MonTopic::kSensorFrame).out_of_order, 2u);  // 4 late, 5 again
   // A new simulator run starts its own numbering: no gap across runs.
   for (std::uint64_t k : {0, 1, 2}) a.OnFrame(Frame(2, k), t += kMs);
   s = a.Snapshot(t);
-  EXPECT_EQ(Of(s, MonTopic::kSensorFrame).gaps, 2u);
+  EXPECT_EQ(Of(s, MonTopic::kSensorFrame).gaps, 1u);
   EXPECT_EQ(Of(s, MonTopic::kSensorFrame).out_of_order, 2u);
   EXPECT_EQ(s.runs_seen, 2u);
   EXPECT_EQ(s.run_id, 2u);

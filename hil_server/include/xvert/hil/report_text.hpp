@@ -8,13 +8,14 @@
 
 #include "xvert/link/can_mapping.hpp"
 #include "xvert/rt/latency_histogram.hpp"
+#include "xvert/rt/latency_json.hpp"
 
 namespace xvert::hil {
 
 // "  <name padded>  n ...  min ...  p50 ... [us]\n"
 std::string LatencyLine(const char* name, const rt::LatencySummary& s);
-// {"count": n, "min_ns": ..., "p50_ns": ..., "p90_ns", "p99_ns", "p999_ns", "max_ns"}
-std::string LatencyJson(const rt::LatencySummary& s);
+// A distribution's JSON object, the project's one form (xvert/rt/latency_json.hpp).
+using rt::LatencyJson;
 
 std::string ReassemblyText(const link::Reassembler::Counters& c);
 std::string ReassemblyJson(const link::Reassembler::Counters& c);

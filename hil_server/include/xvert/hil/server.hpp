@@ -125,9 +125,11 @@ struct ServerResult {
   std::uint64_t log_write_lost = 0;   // latency-log rows whose write failed (a full disk): counted, undone
   std::uint64_t log_rows_on_disk = 0; // rows in the log and its rotated files still kept
   std::string log_write_error;        // the first write failure's reason
+  std::uint64_t summary_lines_lost = 0;  // soak summary lines whose write failed
   // Rows lost anywhere between the link and the files (full queue, failed
-  // write): the run is then not complete, and the server's exit status says so.
-  bool lost_rows() const { return log_dropped > 0 || log_write_lost > 0; }
+  // write), or summary lines lost: the run is then not complete, and the
+  // server's exit status says so.
+  bool lost_rows() const { return log_dropped > 0 || log_write_lost > 0 || summary_lines_lost > 0; }
   std::uint64_t frames_taken = 0;     // SensorFrames taken from DDS
   std::uint64_t frames_missed = 0;    // SensorFrames never taken: gaps in a run's seq (best-effort DDS hop)
   std::uint64_t summaries = 0;        // soak summary windows written
