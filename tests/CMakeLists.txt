@@ -214,6 +214,9 @@ set_tests_properties(integration.pil_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIM
 add_test(NAME integration.batch_monte_carlo
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/batch_monte_carlo.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration.batch_monte_carlo PROPERTIES TIMEOUT 300)
+add_test(NAME integration.trim_dispersions
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/trim_dispersions.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration.trim_dispersions PROPERTIES TIMEOUT 120)
 
 # A Monte Carlo campaign and a tuning under `mpirun -np 2`, bit for bit the
 # single process's (skipped without Open MPI).

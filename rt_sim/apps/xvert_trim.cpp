@@ -1,12 +1,23 @@
 // xvert_trim: hover trim (38)-(40), Omega_max, and the control-effectiveness
 // matrix G three ways (the paper's printed (48), formula (47) with our
 // parameters, and the model linearised numerically), beside the paper.
+// With --dispersions: the hover throttle tau_t,0 of each dispersed airframe
+// of (file, seed, index), as xvert_batch and xvert_hil_tune draw them, and
+// how many cannot hover at all (tau_t,0 > 1: the thrust at full throttle is
+// below the weight) or only with little to spare.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "xvert/sim/config_io.hpp"
+#include "xvert/sim/dispersion.hpp"
+#include "xvert/sim/dispersion_io.hpp"
+#include "xvert/sim/experiment.hpp"
 #include "xvert/sim/paper_tables.hpp"
 #include "xvert/sim/trim.hpp"
 
@@ -17,11 +28,57 @@ static void PrintMatrix(const char* title, const Eigen::Matrix3d& g) {
   for (int i = 0; i < 3; ++i) std::printf("    [%10.3f %10.3f %10.3f]\n", g(i, 0), g(i, 1), g(i, 2));
 }
 
+// The hover throttle of n dispersed airframes (the file comment).
+static int PrintDispersedTrims(const std::string& vehicle, const std::string& dispersions, int n,
+                               std::uint64_t seed) {
+  sim::ExperimentConfig c = sim::DefaultExperimentConfig(XVERT_SOURCE_DIR);
+  c.vehicle_path = vehicle;
+  std::vector<double> tau;
+  int cannot = 0, little = 0;
+  try {
+    const sim::LoadedExperiment e = sim::LoadExperiment(c);
+    const sim::DispersionSet set = sim::LoadDispersions(dispersions, e.vehicle, e.sensors, e.wind);
+    std::printf("Hover throttle of %d dispersed airframes (%s, seed %llu); nominal tau_t0 %.4f\n", n,
+                dispersions.c_str(), static_cast<unsigned long long>(seed), e.trim.tau_t0);
+    std::printf("  %6s %10s %14s\n", "sample", "tau_t0", "Omega_0/max");
+    for (const sim::PlantSample& s : sim::DrawPlants(set, e.vehicle, e.sensors, seed, n, e.wind)) {
+      sim::VehicleParams v = e.vehicle;
+      sim::SensorParams sensors = e.sensors;
+      sim::WindParams wind = e.wind;
+      sim::ApplyPlantSample(set, s, &v, &sensors, &wind);
+      const sim::HoverTrim t = sim::SolveHoverTrim(sim::VehicleModel(v));
+      tau.push_back(t.tau_t0);
+      cannot += t.tau_t0 > 1.0;
+      little += t.tau_t0 > 0.9;
+      if (t.tau_t0 > 0.9)
+        std::printf("  %6d %10.4f %14.4f%s\n", s.index, t.tau_t0, t.omega0_radps / t.omega_max_radps,
+                    t.tau_t0 > 1.0 ? "  cannot hover" : "");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "xvert_trim: %s\n", e.what());
+    return 2;
+  }
+  std::sort(tau.begin(), tau.end());
+  const auto q = [&](double p) { return tau[std::min(tau.size() - 1, static_cast<std::size_t>(p * double(tau.size())))]; };
+  std::printf("  (only the airframes above 0.9 are listed)\n");
+  std::printf("tau_t0: min %.4f  p50 %.4f  p95 %.4f  max %.4f\n", tau.front(), q(0.5), q(0.95), tau.back());
+  std::printf("cannot hover (tau_t0 > 1): %d of %d (%.1f %%); tau_t0 > 0.9: %d (%.1f %%)\n", cannot, n,
+              100.0 * cannot / n, little, 100.0 * little / n);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"Hover trim and control effectiveness of the X-Vert model, beside the paper's figures"};
   std::string vehicle = std::string(XVERT_SOURCE_DIR) + "/config/xvert.yaml";
+  std::string dispersions;
+  int samples = 200;
+  std::uint64_t dispersion_seed = 1;
   app.add_option("--vehicle", vehicle, "vehicle parameters (Appendix A)");
+  app.add_option("--dispersions", dispersions, "the hover throttle of each dispersed airframe of this file instead");
+  app.add_option("--samples", samples, "with --dispersions: airframes")->check(CLI::Range(1, 1000000));
+  app.add_option("--dispersion-seed", dispersion_seed, "with --dispersions: the campaign's seed");
   CLI11_PARSE(app, argc, argv);
+  if (!dispersions.empty()) return PrintDispersedTrims(vehicle, dispersions, samples, dispersion_seed);
   sim::VehicleParams p;
   try {
     p = sim::LoadVehicle(vehicle);
