@@ -13,14 +13,15 @@
 #   xvert_link          drivers             -  (header-only, portable)
 #   xvert_udp           drivers             -
 #   xvert_can           drivers             xvert_link
+#   xvert_fc_link       drivers             xvert_udp xvert_can xvert_rt  (the two-sided server <-> FC link)
 #   xvert_fc_exchange   controllers/exchange xvert_ctrl xvert_link  (header-only, portable)
 #   xvert_msgs          idl                 Fast DDS (generated types)
-#   xvert_dds           idl                 xvert_msgs
+#   xvert_dds           idl                 xvert_msgs xvert_rt
 #   xvert_rig_config    idl/rig             xvert_dds xvert_yaml
 #   xvert_sim           rt_sim              xvert_ctrl Eigen  (pure: no YAML, DDS, rt)
 #   xvert_sim_config    rt_sim/config       xvert_sim xvert_ctrl_config xvert_yaml
 #   xvert_rt_node       rt_sim/node         xvert_sim_config xvert_rt xvert_dds
-#   xvert_hil           hil_server          xvert_dds xvert_rt xvert_udp xvert_can xvert_link
+#   xvert_hil           hil_server          xvert_dds xvert_rt xvert_fc_link
 #   xvert_tune          hil_server          xvert_sim_config xvert_ranks NLopt
 #   xvert_monitor       hil_server          xvert_msgs xvert_rt
 #   xvert_mcap          hil_server          -  (the MCAP writer)
@@ -87,7 +88,7 @@ add_subdirectory(rt_sim/rt)              # xvert_rt
 add_subdirectory(rt_sim/yaml)            # xvert_yaml
 add_subdirectory(rt_sim/ranks)           # xvert_ranks
 add_subdirectory(controllers)            # xvert_ctrl, xvert_ctrl_config
-add_subdirectory(drivers)                # xvert_link, xvert_udp, xvert_can; UDP tools
+add_subdirectory(drivers)                # xvert_link, xvert_udp, xvert_can, xvert_fc_link; UDP tools
 add_subdirectory(controllers/exchange)   # xvert_fc_exchange
 add_subdirectory(idl)                    # xvert_msgs, xvert_dds, xvert_rig_config
 add_subdirectory(rt_sim)                 # xvert_sim, xvert_sim_config, xvert_rt_node; simulator apps

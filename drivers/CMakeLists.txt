@@ -12,6 +12,9 @@
 #               loss, duplication and reordering (impairment; no netem here).
 #   xvert_can   SocketCAN transport, candump's log format and a candump log
 #               as a frame source (candump_log, can_transport, candump_replay).
+#   xvert_fc_link  the two-sided message link between server and FC over UDP
+#               or CAN (message_link), and the candump log a CAN link writes
+#               (candump_recorder): the server's and the FC emulator's.
 #   apps/xvert_udp_impair    relay applying an Impairment each way
 #   apps/xvert_udp_pingpong  bare UDP RTT baseline
 add_library(xvert_link INTERFACE)
@@ -26,6 +29,10 @@ add_library(xvert_can STATIC src/candump_log.cpp src/can_transport.cpp src/candu
 target_include_directories(xvert_can PUBLIC include)
 target_link_libraries(xvert_can PUBLIC xvert_link)
 target_compile_options(xvert_can PRIVATE ${XVERT_WARNINGS})
+
+add_library(xvert_fc_link STATIC src/message_link.cpp src/candump_recorder.cpp)
+target_link_libraries(xvert_fc_link PUBLIC xvert_udp xvert_can xvert_rt)
+target_compile_options(xvert_fc_link PRIVATE ${XVERT_WARNINGS})
 
 foreach(app xvert_udp_impair xvert_udp_pingpong)
   add_executable(${app} apps/${app}.cpp apps/stop_signal_fd.cpp)

@@ -21,7 +21,7 @@ find_package(NLopt REQUIRED)
 
 add_library(xvert_hil STATIC
   src/link_monitor.cpp src/report_text.cpp
-  src/fc_link.cpp src/candump_recorder.cpp src/can_replay.cpp
+  src/can_replay.cpp
   # The server: RunServer (server.cpp) composes these, one part a file.
   src/server.cpp src/server_report.cpp src/server_endpoints.cpp src/link_scheduling.cpp
   src/downlink_path.cpp src/taken_frames.cpp
@@ -31,7 +31,7 @@ add_library(xvert_hil STATIC
   src/log_thread.cpp src/log_lines.cpp src/latency_log_writer.cpp
 )
 target_include_directories(xvert_hil PUBLIC include)
-target_link_libraries(xvert_hil PUBLIC xvert_dds xvert_rt xvert_udp xvert_can xvert_link)
+target_link_libraries(xvert_hil PUBLIC xvert_dds xvert_rt xvert_fc_link)
 target_compile_options(xvert_hil PRIVATE ${XVERT_WARNINGS})
 
 add_library(xvert_tune STATIC src/latency_log.cpp src/tuner.cpp)

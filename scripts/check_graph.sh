@@ -31,6 +31,7 @@ XVERT_LIBRARY_ORDER=(
   xvert_link          # drivers: the FC-link wire protocol (header-only)
   xvert_udp           # drivers: UDP transport, impairment
   xvert_can           # drivers: SocketCAN transport, candump
+  xvert_fc_link       # drivers: the two-sided server <-> FC message link (UDP or CAN)
   xvert_fc_exchange   # controllers/exchange: the FC's side of one exchange (header-only)
   xvert_msgs          # idl: the generated DDS types
   xvert_dds           # idl: the Fast DDS wrapper

@@ -36,6 +36,7 @@ endforeach()
 foreach(name can_mapping candump_log can_transport can_link)
   xvert_add_gtest(link_${name}_test SOURCES link/${name}_test.cpp LIBS xvert_can)
 endforeach()
+xvert_add_gtest(link_message_link_test SOURCES link/message_link_test.cpp LIBS xvert_fc_link)
 
 set(XVERT_FUZZ_BIN ${CMAKE_CURRENT_BINARY_DIR})
 # The codec under libFuzzer (tests/link/protocol_fuzz.cpp, ctest

@@ -12,8 +12,8 @@ target_compile_definitions(xvert_gen_fc_params PRIVATE XVERT_SOURCE_DIR="${PROJE
 # The emulator: main (fc_emulator.cpp) composes the classes beside it, one a file.
 add_executable(xvert_fc_emulator fc_emulator.cpp emulator_options.cpp emulator_setup.cpp m0_time.cpp
                processing_delay.cpp emulated_fc.cpp soak_summary.cpp emulator_report.cpp loop_thread.cpp
-               udp_exchange_loop.cpp can_exchange_loop.cpp)
-target_link_libraries(xvert_fc_emulator PRIVATE xvert_sim_config xvert_rig_config xvert_rt xvert_udp xvert_can xvert_link
+               exchange_loop.cpp)
+target_link_libraries(xvert_fc_emulator PRIVATE xvert_sim_config xvert_rig_config xvert_rt xvert_fc_link xvert_link
                       xvert_fc_exchange CLI11::CLI11)
 target_compile_definitions(xvert_fc_emulator PRIVATE XVERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,22 +1,8 @@
 #include "emulated_fc.hpp"
 
-#include <arpa/inet.h>
-
 #include <cstdio>
-#include <string>
 
 namespace xvert::emulator {
-namespace {
-
-std::string FormatSource(const sockaddr_in& a) {
-  const std::uint32_t ip = ntohl(a.sin_addr.s_addr);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%u.%u.%u.%u:%u", ip >> 24, (ip >> 16) & 0xFFu, (ip >> 8) & 0xFFu, ip & 0xFFu,
-                static_cast<unsigned>(ntohs(a.sin_port)));
-  return buf;
-}
-
-}  // namespace
 
 EmulatedFc::EmulatedFc(const ctrl::FlightControllerParams& p, const Options& o) : opt_(o), delay_(o.delay) {
   config_error_ = fc_.Configure(p);
@@ -52,7 +38,7 @@ void EmulatedFc::Drop(link::DecodeError e, const Received& dg) {
   const auto i = static_cast<std::size_t>(e);
   if (stats_.drops[i]++ == 0 && !opt_.quiet) {
     std::fprintf(stderr, "xvert_fc_emulator: dropped %zu-byte datagram from %s: %s (further ones counted, not printed)\n",
-                 dg.wire_len, dg.source != nullptr ? FormatSource(*dg.source).c_str() : "the CAN bus",
+                 dg.wire_len, dg.source != nullptr && dg.source[0] != '\0' ? dg.source : "the link",
                  link::ToString(e));
   }
 }

@@ -1,6 +1,6 @@
 // The emulated board: the flight controller, its boot identity and its
-// counters, behind whatever link carries the downlinks (udp_exchange_loop,
-// can_exchange_loop). Per received downlink, as the firmware does
+// counters, behind whatever link carries the downlinks (exchange_loop.hpp:
+// UDP or CAN). Per received downlink, as the firmware does
 // (controllers/arduino/xvert_fc/xvert_fc.ino):
 //   1. decode; on any DecodeError drop it, count it by reason, do not reply
 //      (a line on stderr for the first of each reason, unless quiet);
@@ -22,8 +22,6 @@
 // optional sleep and the send).
 #pragma once
 
-#include <netinet/in.h>
-
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -33,7 +31,6 @@
 #include "xvert/ctrl/flight_controller.hpp"
 #include "xvert/fc/exchange.hpp"
 #include "xvert/link/protocol.hpp"
-#include "xvert/link/udp_transport.hpp"
 #include "xvert/rt/clock.hpp"
 #include "xvert/rt/latency_histogram.hpp"
 
@@ -83,17 +80,12 @@ class EmulatedFc {
     std::size_t wire_len = 0;
     bool truncated = false;
     std::int64_t rx_mono_ns = 0;
-    const sockaddr_in* source = nullptr;  // UDP; null over CAN
+    const char* source = nullptr;  // "a.b.c.d:port", "CAN can0 id 0x120": for the drop line
   };
 
-  // One received datagram: decode, step, wait, reply to its source.
-  void Handle(link::UdpTransport& udp, const std::uint8_t* buf, const link::UdpTransport::Datagram& dg) {
-    const Received m{buf, dg.len, dg.wire_len, dg.truncated, dg.rx_mono_ns, &dg.source};
-    HandleMessage(m, [&](const std::uint8_t* tx, std::size_t n, std::uint32_t) { return udp.SendTo(dg.source, tx, n); });
-  }
-
-  // The same for any transport: send(bytes, len, echo_seq) puts the reply on
-  // the link and says whether it went out. Real-time safe if send is.
+  // One received message of any transport: decode, step, wait, reply:
+  // send(bytes, len, echo_seq) puts the reply on the link (to the message's
+  // source) and says whether it went out. Real-time safe if send is.
   template <typename SendFn>
   void HandleMessage(const Received& dg, SendFn&& send) {
     ++stats_.datagrams;

@@ -39,19 +39,18 @@
 // The program is a composition: its options (emulator_options.hpp), what
 // they name loaded and checked (emulator_setup.hpp), the board
 // (emulated_fc.hpp) with its processing-delay model (processing_delay.hpp,
-// m0_time.hpp), and the exchange loop of the link, UDP
-// (udp_exchange_loop.hpp) or CAN (can_exchange_loop.hpp), which reports
-// (emulator_report.hpp, soak_summary.hpp).
+// m0_time.hpp), and the exchange loop over the FC's side of the two-sided
+// link, UDP or CAN (exchange_loop.hpp), which reports (emulator_report.hpp,
+// soak_summary.hpp).
 #include <cstdint>
 #include <cstdio>
 
 #include <CLI/CLI.hpp>
 
-#include "can_exchange_loop.hpp"
 #include "emulated_fc.hpp"
 #include "emulator_options.hpp"
 #include "emulator_setup.hpp"
-#include "udp_exchange_loop.hpp"
+#include "exchange_loop.hpp"
 
 namespace {
 
@@ -85,12 +84,8 @@ int main(int argc, char** argv) {
                  fc.config_error());
     return 2;
   }
-  if (o.transport == "can") {
-    xvert::link::CanConfig can;
-    if (!emu::MakeCanConfig(o, &can)) return 2;
-    emu::CanExchangeLoop loop(fc, o, setup, can);
-    return loop.Run();
-  }
-  emu::UdpExchangeLoop loop(fc, o, setup);
+  xvert::link::MessageLinkConfig link;
+  if (!emu::MakeLinkConfig(o, &link)) return 2;
+  emu::ExchangeLoop loop(fc, o, setup, link);
   return loop.Run();
 }

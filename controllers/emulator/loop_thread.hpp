@@ -1,5 +1,4 @@
-// The emulator's one thread, the exchange loop's (udp_exchange_loop.hpp,
-// can_exchange_loop.hpp):
+// The emulator's one thread, the exchange loop's (exchange_loop.hpp):
 //   - its stop: SIGINT and SIGTERM set a flag the loop polls at least every
 //     kPollNs (a sig_atomic_t store is all the handler does); the handlers
 //     are installed once the link is open;

@@ -16,7 +16,7 @@ std::string FormatCanLinkStats(const CanLinkStats& c) {
   if (c.last_send_errno != 0) os << ", last: " << std::strerror(c.last_send_errno);
   os << "), received " << c.frames_received << " (receive errors " << c.receive_errors
      << ", downlink id from another sender " << c.foreign_id << ")\n";
-  os << "  CAN reassembly of the replies: " << ReassemblyText(c.uplink) << "\n";
+  os << "  CAN reassembly of the replies: " << ReassemblyText(c.reassembly) << "\n";
   return os.str();
 }
 
@@ -24,7 +24,7 @@ std::string CanLinkStatsJson(const CanLinkStats& c) {
   std::ostringstream os;
   os << "{\"frames_sent\": " << c.frames_sent << ", \"frames_send_failed\": " << c.frames_send_failed
      << ", \"frames_received\": " << c.frames_received << ", \"receive_errors\": " << c.receive_errors
-     << ", \"foreign_id\": " << c.foreign_id << ", \"uplink_reassembly\": " << ReassemblyJson(c.uplink)
+     << ", \"foreign_id\": " << c.foreign_id << ", \"uplink_reassembly\": " << ReassemblyJson(c.reassembly)
      << ", \"candump_log_lines\": " << c.log_lines << ", \"candump_log_dropped\": " << c.log_dropped
      << ", \"candump_log_failed\": " << c.log_failed << "}";
   return os.str();

@@ -1,5 +1,6 @@
-// The FC link over CAN on the server's side (hil_server/include/xvert/hil/
-// fc_link.hpp, candump_recorder.hpp, can_replay.hpp):
+// The FC link over CAN (the two-sided message link, drivers/include/xvert/
+// link/message_link.hpp, as hil_server/include/xvert/hil/fc_link.hpp names
+// it; candump_recorder.hpp, can_replay.hpp):
 //   - the replay of a candump log written without the project's code
 //     (tests/link/data/replay_handwritten.log; its generator's docstring
 //     lists the faults) classifies every exchange as the server would, with
@@ -9,13 +10,15 @@
 //     replays to the exchanges that were recorded, classic and FD;
 //   - opening the CAN link fails with one line where the kernel has no CAN,
 //     and the whole server reports it; where vcan exists, a live exchange
-//     over it, with kernel stamps and its candump log (skipped here).
+//     over it between the server's side and the FC's, with kernel stamps and
+//     its candump log (skipped here).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <set>
@@ -24,10 +27,10 @@
 #include <thread>
 
 #include "xvert/hil/can_replay.hpp"
-#include "xvert/hil/candump_recorder.hpp"
 #include "xvert/hil/fc_link.hpp"
 #include "xvert/hil/server.hpp"
 #include "xvert/link/can_transport.hpp"
+#include "xvert/link/candump_recorder.hpp"
 #include "xvert/rt/clock.hpp"
 
 namespace xvert::hil {
@@ -175,7 +178,7 @@ TEST_P(RecorderLog, CanUtilsReadItAndItReplaysToTheRecordedExchanges) {
   const bool fd = GetParam();
   const std::string path = TempPath(fd ? "recorder_fd.log" : "recorder.log");
   std::string err;
-  auto rec = CandumpRecorder::Open(path, "can0", &err);
+  auto rec = link::CandumpRecorder::Open(path, "can0", &err);
   ASSERT_TRUE(rec) << err;
   constexpr int kExchanges = 100;
   constexpr std::int64_t kRttNs = 400'000;
@@ -313,11 +316,13 @@ TEST(FcLinkCan, LiveExchangesOverVcanWithKernelStampsAndACandumpLog) {
   std::string err;
   auto server = FcLink::Open(c, &err);
   ASSERT_TRUE(server) << err;
-  auto fc = link::CanTransport::Open(c.can, &err);
+  link::MessageLinkConfig fc_side = c;  // the FC's side of the same link, as the emulator opens it
+  fc_side.side = link::LinkSide::kFc;
+  fc_side.candump_log_path.clear();
+  auto fc = link::MessageLink::Open(fc_side, &err);
   ASSERT_TRUE(fc) << err;
 
   constexpr int kExchanges = 20;
-  link::CanMessageReceiver fc_rx(c.can.base_id, true, false);
   int replies = 0, stamped = 0;
   for (int k = 0; k < kExchanges; ++k) {
     link::Downlink d{};
@@ -328,15 +333,16 @@ TEST(FcLinkCan, LiveExchangesOverVcanWithKernelStampsAndACandumpLog) {
     std::uint8_t msg[link::kDownlinkSize];
     link::EncodeDownlink(d, msg, sizeof msg);
     ASSERT_TRUE(server->Send(msg, sizeof msg, d.seq));
-    // The FC: reassemble, reply.
+    // The FC: one whole downlink, then the reply.
+    std::uint8_t down[256];
+    link::MessageLink::Message dm;
     bool got = false;
     for (int i = 0; i < 100 && !got; ++i) {
-      link::CanFrame f;
-      std::int64_t t = 0;
-      if (!fc->WaitReadable(10'000'000)) continue;
-      while (!got && fc->Receive(&f, &t)) got = fc_rx.Push(f) == link::CanDirection::kDownlink;
+      if (fc->WaitReadable(10'000'000)) got = fc->Receive(down, sizeof down, &dm);
     }
     ASSERT_TRUE(got) << "downlink " << k << " never reassembled";
+    ASSERT_EQ(dm.len, link::kDownlinkSize);
+    EXPECT_EQ(std::memcmp(down, msg, sizeof msg), 0);
     link::Uplink u{};
     u.run_id = 1;
     u.echo_seq = d.seq;
@@ -344,9 +350,7 @@ TEST(FcLinkCan, LiveExchangesOverVcanWithKernelStampsAndACandumpLog) {
     u.boot_id = 5;
     std::uint8_t up[link::kUplinkSize];
     link::EncodeUplink(u, up, sizeof up);
-    link::CanFrame frames[link::kCanMaxFragments];
-    const std::size_t n = link::Fragment(up, sizeof up, link::CanUplinkId(c.can.base_id), d.seq & 7u, false, frames, 16);
-    for (std::size_t i = 0; i < n; ++i) ASSERT_TRUE(fc->Send(frames[i]));
+    ASSERT_TRUE(fc->Send(up, sizeof up, d.seq));
     // The server: one whole reply.
     std::uint8_t rx[256];
     FcLink::Message m;
@@ -367,9 +371,14 @@ TEST(FcLinkCan, LiveExchangesOverVcanWithKernelStampsAndACandumpLog) {
   server->Finish();
   const FcLinkCounters counters = server->counters();
   EXPECT_EQ(counters.sent, std::uint64_t{kExchanges});
-  EXPECT_EQ(counters.can.uplink.complete, std::uint64_t{kExchanges});
+  EXPECT_EQ(counters.can.reassembly.complete, std::uint64_t{kExchanges});
   EXPECT_EQ(counters.rejected(), 0u);
   EXPECT_EQ(counters.can.log_lines, kExchanges * (14u + 12u));
+  const link::MessageLinkCounters fc_counters = fc->counters();
+  EXPECT_EQ(fc_counters.received, std::uint64_t{kExchanges});
+  EXPECT_EQ(fc_counters.sent, std::uint64_t{kExchanges});
+  EXPECT_EQ(fc_counters.can.reassembly.complete, std::uint64_t{kExchanges});
+  EXPECT_EQ(fc_counters.rejected(), 0u);
   CanReplayOptions o;
   const CanReplayResult r = ReplayFile(log, o);
   EXPECT_EQ(r.link.frames_sent, std::uint64_t{kExchanges});

@@ -1,5 +1,5 @@
 // candump log recording off the real-time path: see candump_recorder.hpp.
-#include "xvert/hil/candump_recorder.hpp"
+#include "xvert/link/candump_recorder.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -9,7 +9,7 @@
 
 #include "xvert/rt/clock.hpp"
 
-namespace xvert::hil {
+namespace xvert::link {
 
 std::unique_ptr<CandumpRecorder> CandumpRecorder::Open(const std::string& path, const std::string& iface,
                                                        std::string* error) {
@@ -95,4 +95,4 @@ void CandumpRecorder::Loop() {
   }
 }
 
-}  // namespace xvert::hil
+}  // namespace xvert::link

@@ -27,7 +27,7 @@
 #include "xvert/link/candump_log.hpp"
 #include "xvert/rt/spsc_queue.hpp"
 
-namespace xvert::hil {
+namespace xvert::link {
 
 class CandumpRecorder {
  public:
@@ -74,4 +74,4 @@ class CandumpRecorder {
   std::thread thread_;
 };
 
-}  // namespace xvert::hil
+}  // namespace xvert::link
