@@ -20,7 +20,7 @@
 #   xvert_rig_config    idl/rig             xvert_dds xvert_yaml
 #   xvert_sim           rt_sim              xvert_ctrl Eigen  (pure: no YAML, DDS, rt)
 #   xvert_sim_config    rt_sim/config       xvert_sim xvert_ctrl_config xvert_yaml
-#   xvert_rt_node       rt_sim/node         xvert_sim_config xvert_rt xvert_dds
+#   xvert_rt_node       rt_sim/node         xvert_sim_config xvert_rt xvert_dds xvert_fc_exchange
 #   xvert_hil           hil_server          xvert_dds xvert_rt xvert_fc_link
 #   xvert_tune          hil_server          xvert_sim_config xvert_ranks NLopt
 #   xvert_monitor       hil_server          xvert_msgs xvert_rt

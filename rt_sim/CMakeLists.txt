@@ -46,7 +46,7 @@ add_library(xvert_rt_node STATIC node/command_check.cpp node/command_path_watch.
   node/truth_recorder.cpp node/tracking_recorder.cpp node/soak_summary.cpp node/live_lines.cpp
   node/publisher.cpp node/loop_thread.cpp node/report.cpp node/node.cpp)
 target_include_directories(xvert_rt_node PUBLIC node)
-target_link_libraries(xvert_rt_node PUBLIC xvert_sim_config xvert_rt xvert_dds)
+target_link_libraries(xvert_rt_node PUBLIC xvert_sim_config xvert_rt xvert_dds xvert_fc_exchange)
 target_compile_options(xvert_rt_node PRIVATE ${XVERT_WARNINGS})
 
 add_executable(xvert_rt_sim apps/xvert_rt_sim.cpp)

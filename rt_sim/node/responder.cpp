@@ -10,15 +10,8 @@ void Responder::Run(dds::Reader<msg::SensorFrame>& frames, dds::Writer<msg::Actu
                     const std::atomic<bool>& done) {
   msg::SensorFrame f;
   msg::ActuatorCommand c;
-  bool first = true;
-  std::uint32_t run = 0;
   while (!done.load(std::memory_order_acquire)) {
     if (!frames.WaitTake(&f, std::chrono::milliseconds(20))) continue;
-    if (first || f.run_id() != run) {  // as a real FC: re-armed for each new run
-      fc_.Reset({0.70710678f, 0.0f, 0.70710678f, 0.0f}, f.sonar_m());
-      first = false;
-      run = f.run_id();
-    }
     Answer(f, &c);
     c.send_mono_ns(static_cast<std::uint64_t>(rt::MonotonicNs()));
     if (commands.Write(c)) ++commands_;
@@ -26,16 +19,24 @@ void Responder::Run(dds::Reader<msg::SensorFrame>& frames, dds::Writer<msg::Actu
 }
 
 void Responder::Answer(const msg::SensorFrame& f, msg::ActuatorCommand* c) {
-  ctrl::Sensors z;
-  z.acc_mps2 = {f.acc_mps2()[0], f.acc_mps2()[1], f.acc_mps2()[2]};
-  z.gyr_radps = {f.gyr_radps()[0], f.gyr_radps()[1], f.gyr_radps()[2]};
-  z.sonar_m = f.sonar_m();
-  ctrl::Reference r;
-  r.u_mps = f.u_ref_mps();
-  r.w_radps = {f.w_ref_radps()[0], f.w_ref_radps()[1], f.w_ref_radps()[2]};
-  r.pd_m = f.pd_ref_m();
-  r.q = {f.q_ref()[0], f.q_ref()[1], f.q_ref()[2], f.q_ref()[3]};
-  const ctrl::FlightControllerOutput out = fc_.Step(z, r);
+  // The frame as the FC-link's downlink carries it (the same floats), and
+  // the exchange every FC of the rig makes of it.
+  link::Downlink d;
+  d.run_id = f.run_id();
+  d.seq = static_cast<std::uint32_t>(f.seq());
+  d.send_time_ns = f.send_mono_ns();
+  for (int i = 0; i < 3; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    d.acc_mps2[k] = f.acc_mps2()[k];
+    d.gyr_radps[k] = f.gyr_radps()[k];
+    d.w_ref_radps[k] = f.w_ref_radps()[k];
+  }
+  d.sonar_m = f.sonar_m();
+  d.u_ref_mps = f.u_ref_mps();
+  d.pd_ref_m = f.pd_ref_m();
+  for (std::size_t k = 0; k < 4; ++k) d.q_ref[k] = f.q_ref()[k];
+  link::Uplink u;
+  const ctrl::FlightControllerOutput out = fc::Exchange(fc_, exchange_, d, &u).out;
   c->run_id(f.run_id());
   c->frame_seq(f.seq());
   c->frame_send_mono_ns(f.send_mono_ns());

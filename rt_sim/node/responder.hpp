@@ -2,8 +2,9 @@
 // the node's own process. It takes each sensor frame from DDS and answers
 // it with an actuator command over real DDS, as an FC behind the server
 // would: the frame's sequence number and send stamp echoed, the source
-// COMMAND_FC, its own send stamp on CLOCK_MONOTONIC. Re-armed (Reset,
-// resting on the tail) at the first frame of each run id, as a real FC.
+// COMMAND_FC, its own send stamp on CLOCK_MONOTONIC. The step is the one
+// every FC of the rig makes of a frame (xvert/fc/exchange.hpp): re-armed
+// (Reset, resting on the tail) at the first frame of each run id.
 // For lockstep tests, and a HITL loop without a hil_server. Not real time:
 // a DDS thread of its own (thread_placement.hpp).
 #pragma once
@@ -12,6 +13,7 @@
 #include <cstdint>
 
 #include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/fc/exchange.hpp"
 #include "xvert/dds/participant.hpp"
 #include "xvert_msgs.h"
 
@@ -34,6 +36,7 @@ class Responder {
   void Answer(const msg::SensorFrame& f, msg::ActuatorCommand* c);
 
   ctrl::FlightController fc_;
+  fc::ExchangeState exchange_;
   std::uint64_t commands_ = 0;
 };
 

@@ -3,7 +3,8 @@
 // loop_counter"): what every FC of the rig does with a
 // downlink that decoded, in one place. Used by the Arduino sketch
 // (controllers/arduino/xvert_fc), the cycle probe (controllers/firmware),
-// the processor-in-the-loop image (controllers/pil) and xvert_fc_emulator.
+// the processor-in-the-loop image (controllers/pil), xvert_fc_emulator and
+// rt_sim's in-process responder (rt_sim/node/responder.hpp).
 //
 //   on the first valid frame of a new run_id: Reset(q_hover, sonar_m);
 //   one FlightController::Step on the frame's sensors and references;
