@@ -27,7 +27,7 @@ add_library(xvert_hil STATIC
   src/downlink_path.cpp src/taken_frames.cpp
   src/uplink_thread.cpp src/uplink_path.cpp src/link_session.cpp src/command_publisher.cpp
   src/missing_reply_policy.cpp src/rejection_log.cpp src/server_time.cpp
-  src/link_stats_publisher.cpp src/soak_summary.cpp
+  src/link_stats_publisher.cpp src/telemetry_publisher.cpp src/soak_summary.cpp
   src/log_thread.cpp src/log_lines.cpp src/latency_log_writer.cpp
 )
 target_include_directories(xvert_hil PUBLIC include)

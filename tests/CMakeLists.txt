@@ -16,6 +16,7 @@ foreach(name spsc_queue latency_histogram latency_json sequence_tracker clock pe
 endforeach()
 xvert_add_gtest(rt_alloc_counter_test SOURCES rt/alloc_counter_test.cpp LIBS xvert_rt xvert_alloc_counter)
 xvert_add_gtest(rt_soak_lines_test SOURCES rt/soak_lines_test.cpp LIBS xvert_rt xvert_alloc_counter)
+xvert_add_gtest(rt_hand_off_test SOURCES rt/hand_off_test.cpp LIBS xvert_rt xvert_alloc_counter)
 
 # ---- controllers: xvert_ctrl, xvert_ctrl_config.
 xvert_add_gtest(controllers_filters_test SOURCES controllers/filters_test.cpp LIBS xvert_ctrl)

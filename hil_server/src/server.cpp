@@ -29,6 +29,8 @@ double CpuSeconds() {
 //   uplink    this thread, after the set-up: UplinkThread (and its
 //             UplinkPath, LinkSession, MissingReplyPolicy, statistics)
 //   log       LogThread: the log lines and the latency log
+//   telemetry TelemetryPublisher's (made by UplinkThread): the FC's
+//             telemetry to DDS
 // They hand over through SPSC queues only, made here before any of them
 // runs; every part outlives the threads that use it.
 ServerResult RunServer(const ServerOptions& o, const std::atomic<bool>* stop) {

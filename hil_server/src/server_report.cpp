@@ -93,6 +93,9 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
        << (r.log_write_error.empty() ? "" : " (" + r.log_write_error + ")") << ", " << r.log_rotations
        << " rotations)" << (r.lost_rows() ? ": ROWS LOST" : "") << "\n";
   if (r.summary_lines_lost > 0) os << "  soak summaries: " << r.summary_lines_lost << " lines LOST to failed writes\n";
+  if (r.telemetry_dropped > 0)
+    os << "  FC telemetry: " << r.telemetry_written << " written, " << r.telemetry_dropped
+       << " dropped for a full queue (best effort: a stalled DDS)\n";
   os << "  frames taken from DDS " << r.frames_taken << ", missed (gaps in the sequence) " << r.frames_missed;
   if (r.joined_at_seq > 0) os << "; joined the simulator's run at frame " << r.joined_at_seq << " (the frames before were not this server's)";
   os << "\n";
@@ -133,6 +136,7 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
      << ",\n  \"log_lines_dropped\": " << r.log_lines_dropped << ",\n  \"frames_taken\": " << r.frames_taken
      << ",\n  \"frames_missed\": " << r.frames_missed << ",\n  \"joined_at_seq\": " << r.joined_at_seq << ",\n  \"summaries\": " << r.summaries
      << ",\n  \"summary_lines_lost\": " << r.summary_lines_lost
+     << ",\n  \"telemetry_written\": " << r.telemetry_written << ",\n  \"telemetry_dropped\": " << r.telemetry_dropped
      << ",\n  \"summary_every_s\": " << o.summary_every_s;
   if (r.transport == FcTransport::kCan) os << ",\n  \"can\": " << CanLinkStatsJson(r.can);
   os << ",\n  \"metadata\": " << rt::ToJson(rt::CollectRunMetadata()) << "\n}\n";

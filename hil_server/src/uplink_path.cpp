@@ -55,17 +55,7 @@ void UplinkPath::Forward(const link::Uplink& u, const FcLink::Message& dg) {
   const std::int64_t written_ns = rt::MonotonicNs();  // write() returned
   // The three parts add up to the whole, exchange by exchange.
   p_.time.AddUplink(dg.rx_mono_ns, dg.returned_mono_ns, write_ns, written_ns);
-  telemetry_msg_.run_id(u.run_id);
-  telemetry_msg_.frame_seq(u.echo_seq);
-  telemetry_msg_.boot_id(u.boot_id);
-  telemetry_msg_.loop_counter(u.loop_counter);
-  telemetry_msg_.fc_proc_ns(u.fc_proc_ns);
-  telemetry_msg_.q_est({u.q_est[0], u.q_est[1], u.q_est[2], u.q_est[3]});
-  telemetry_msg_.u_est_mps(u.u_est_mps);
-  telemetry_msg_.pd_est_m(u.pd_est_m);
-  // Best effort and volatile: a reader that matches later gets nothing
-  // older anyway, so without one there is nothing to write.
-  if (p_.telemetry.matched() > 0) p_.telemetry.Write(telemetry_msg_);
+  p_.telemetry.Push(u);
 }
 
 std::uint64_t UplinkPath::rejected() const {

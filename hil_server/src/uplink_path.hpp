@@ -15,7 +15,8 @@
 //               has already been answered (the simulator would ignore it
 //               anyway): the ActuatorCommand, timed (ServerTime: the reply's
 //               receive stamp, recvmsg returned, write called, write
-//               returned), then the FC's telemetry
+//               returned), then the FC's telemetry, handed to its own
+//               thread (TelemetryPublisher)
 //
 // Threads: the uplink thread only.
 #pragma once
@@ -31,6 +32,7 @@
 #include "rejection_log.hpp"
 #include "server_time.hpp"
 #include "soak_summary.hpp"
+#include "telemetry_publisher.hpp"
 #include "xvert/dds/participant.hpp"
 #include "xvert/hil/fc_link.hpp"
 #include "xvert/link/protocol.hpp"
@@ -44,7 +46,7 @@ class UplinkPath {
   struct Parts {
     LinkSession& session;
     CommandPublisher& commands;
-    dds::Writer<msg::FcTelemetry>& telemetry;
+    TelemetryPublisher& telemetry;
     ServerTime& time;
     LatencyLogWriter& rows;
     LogLines& lines;
@@ -69,8 +71,6 @@ class UplinkPath {
 
   Parts p_;
   RejectionLog rejections_;
-  // Made once and reused, as CommandPublisher's sample.
-  msg::FcTelemetry telemetry_msg_;
   std::array<std::uint64_t, link::kDecodeErrorCount> decode_errors_{};
   std::uint64_t wrong_run_ = 0;
 };

@@ -19,10 +19,11 @@ UplinkThread::UplinkThread(const ServerOptions& o, ServerEndpoints& ep, Downlink
       session_(o.monitor),
       commands_(*ep.commands),
       stats_(*ep.link_stats, o.stats_period_s, o.progress),
+      telemetry_(*ep.telemetry, o.dds_priority),
       policy_(o.policy, o.hover_tau),
       uplink_({.session = session_,
                .commands = commands_,
-               .telemetry = *ep.telemetry,
+               .telemetry = telemetry_,
                .time = time_,
                .rows = rows,
                .lines = lines,
@@ -110,6 +111,7 @@ void UplinkThread::WriteSummary(bool final_window) {
 void UplinkThread::Finish() {
   DrainSent();
   if (session_.have_run()) PublishStats();
+  telemetry_.Stop();
 }
 
 void UplinkThread::Close(ServerResult* r) {
@@ -125,6 +127,8 @@ void UplinkThread::Close(ServerResult* r) {
   r->log_dropped = rows_.dropped();
   r->summaries = soak_.written();
   r->summary_lines_lost = soak_.lines_lost();
+  r->telemetry_written = telemetry_.written();
+  r->telemetry_dropped = telemetry_.dropped();
 }
 
 }  // namespace xvert::hil

@@ -73,6 +73,7 @@ class UplinkThread {
   CommandPublisher commands_;
   ServerTime time_;
   LinkStatsPublisher stats_;
+  TelemetryPublisher telemetry_;  // its thread made here, before Run enters SCHED_FIFO
   MissingReplyPolicy policy_;
   UplinkPath uplink_;
   std::string placement_;

@@ -16,8 +16,8 @@ Publisher::Publisher(RtLoop& loop, NodeDds& dds, const NodeOptions& o, const Com
       summaries_(o.loop.summary_period_steps > 0) {}
 
 void Publisher::Run(const std::atomic<bool>& done) {
-  auto& signal = loop_.publish_signal();
-  std::uint32_t seen = signal.load(std::memory_order_acquire);
+  rt::HandOffSignal& signal = loop_.publish_signal();
+  std::uint32_t seen = signal.Seen();
   tracking_.Prefault();
   soak_.Start();
   for (;;) {
@@ -28,16 +28,13 @@ void Publisher::Run(const std::atomic<bool>& done) {
     const bool any = frames || states || stats;
     if (finishing && !any) break;
     if (!any) {
-      signal.wait(seen, std::memory_order_acquire);
-      seen = signal.load(std::memory_order_acquire);
+      signal.WaitFor(seen);
+      seen = signal.Seen();
     }
   }
 }
 
-void Publisher::Wake() {
-  loop_.publish_signal().fetch_add(1, std::memory_order_release);
-  loop_.publish_signal().notify_all();
-}
+void Publisher::Wake() { loop_.publish_signal().Notify(); }
 
 bool Publisher::DrainFrames() {
   bool any = false;

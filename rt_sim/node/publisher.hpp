@@ -1,8 +1,9 @@
 // The publisher: the non-real-time half of the loop's hand-off to DDS. The
 // loop thread never touches DDS or a file: it pushes each sensor frame,
 // ground-truth sample and statistics snapshot into a lock-free queue
-// (RtLoop::frames_out, states_out, stats_out) and bumps a futex word
-// (RtLoop::publish_signal). This thread waits on the word, never the other
+// (RtLoop::frames_out, states_out, stats_out) and notifies a futex word
+// (RtLoop::publish_signal): the rig's one real-time hand-off,
+// xvert/rt/hand_off.hpp. This thread waits on the word, never the other
 // way round, and drains the queues in order, writing each sample to DDS:
 //   frames        to xvert_sensor_frame
 //   ground truth  to xvert_vehicle_state, and to the truth recorder and the

@@ -49,10 +49,7 @@ void RtLoop::SetGrant(const rt::RealtimeGrant& g) {
   counters_.cpu = g.pinned ? g.cpu : -1;
 }
 
-void RtLoop::Notify() {
-  publish_signal_.fetch_add(1, std::memory_order_release);
-  publish_signal_.notify_one();
-}
+void RtLoop::Notify() { publish_signal_.Notify(); }
 
 std::uint32_t RtLoop::RunIdOf(std::int64_t k) const {
   if (!sim_.repeats() || k <= 0) return cfg_.run_id;

@@ -35,6 +35,7 @@
 #include "command_path_watch.hpp"
 #include "messages.hpp"
 #include "xvert/ctrl/flight_controller.hpp"
+#include "xvert/rt/hand_off.hpp"
 #include "xvert/rt/latency_histogram.hpp"
 #include "xvert/rt/periodic_timer.hpp"
 #include "xvert/rt/realtime.hpp"
@@ -105,8 +106,9 @@ class RtLoop {
   StateQueue& states_out() { return states_; }
   StatsQueue& stats_out() { return stats_; }
   CommandQueue& commands_in() { return commands_; }
-  // Bumped after every push; the publisher waits on it.
-  std::atomic<std::uint32_t>& publish_signal() { return publish_signal_; }
+  // Notified after the period's pushes; the publisher waits on it
+  // (xvert/rt/hand_off.hpp: the queues above and this signal are the hand-off).
+  rt::HandOffSignal& publish_signal() { return publish_signal_; }
 
   LoopStatsPod Snapshot() const;  // cumulative statistics so far
   // The snapshot that closes the current summary window (summary = true),
@@ -157,7 +159,7 @@ class RtLoop {
   StateQueue states_;
   CommandQueue commands_;
   StatsQueue stats_;
-  std::atomic<std::uint32_t> publish_signal_{0};
+  rt::HandOffSignal publish_signal_;
 
   CommandPathWatch watch_;
   PlantInput failsafe_input_;  // hover: both motors at tau_t,0; motors off: zero

@@ -126,6 +126,8 @@ struct ServerResult {
   std::uint64_t log_rows_on_disk = 0; // rows in the log and its rotated files still kept
   std::string log_write_error;        // the first write failure's reason
   std::uint64_t summary_lines_lost = 0;  // soak summary lines whose write failed
+  std::uint64_t telemetry_written = 0;   // FcTelemetry samples written (only while a reader is matched)
+  std::uint64_t telemetry_dropped = 0;   // ... not handed to DDS: the telemetry queue was full (a stalled DDS)
   // Rows lost anywhere between the link and the files (full queue, failed
   // write), or summary lines lost: the run is then not complete, and the
   // server's exit status says so.
