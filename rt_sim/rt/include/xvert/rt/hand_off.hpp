@@ -35,8 +35,11 @@ class HandOffSignal {
  public:
   // Any thread. Real-time safe.
   void Notify() {
-    word_.fetch_add(1, std::memory_order_release);
-    if (waiters_.load(std::memory_order_acquire) > 0) Futex(FUTEX_WAKE_PRIVATE, INT_MAX, nullptr);
+    // Sequentially consistent, both here and in WaitFor: either this load
+    // sees the consumer's waiter count, or the consumer's futex sees the new
+    // word and does not sleep.
+    word_.fetch_add(1, std::memory_order_seq_cst);
+    if (waiters_.load(std::memory_order_seq_cst) > 0) Futex(FUTEX_WAKE_PRIVATE, INT_MAX, nullptr);
   }
   // The value to wait past: read it, drain, then WaitFor(seen).
   std::uint32_t Seen() const { return word_.load(std::memory_order_acquire); }
@@ -44,7 +47,7 @@ class HandOffSignal {
   // (< 0: none). True when notified.
   bool WaitFor(std::uint32_t seen, std::int64_t timeout_ns = -1) {
     if (word_.load(std::memory_order_acquire) != seen) return true;
-    waiters_.fetch_add(1, std::memory_order_acq_rel);
+    waiters_.fetch_add(1, std::memory_order_seq_cst);
     timespec ts{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
     // Sleeps only while the word still holds `seen`: a Notify between the
     // load above and the wait makes it return at once.
