@@ -16,8 +16,10 @@ using std::chrono::milliseconds;
 // The command reader keeps this many samples, not the profile's 1 (or
 // lockstep's 8): commands that arrive together (a stranger's beside the
 // server's, or a burst after a stall) must all reach the check, so that a
-// refused writer cannot push the server's command out of the history.
-constexpr int kCommandReaderDepth = 64;
+// refused writer cannot push the server's command out of the history
+// (64 was not enough: three strangers answering every lockstep frame, about
+// 1600 commands a second, filled it in about one run in ten).
+constexpr int kCommandReaderDepth = 512;
 
 // Until `until`: a participant of the server role that reads frames and
 // writes commands in this partition.
