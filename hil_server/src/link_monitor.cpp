@@ -1,6 +1,7 @@
 #include "xvert/hil/link_monitor.hpp"
 
 #include <cstdlib>
+#include <initializer_list>
 
 namespace xvert::hil {
 
@@ -22,6 +23,16 @@ void LinkMonitor::Retire(Slot& s) {
     --counters_.outstanding;
   }
   s.state = State::kFree;
+}
+
+void LinkMonitor::SkipSettled() {
+  for (std::uint32_t* cursor : {&expire_cursor_, &overdue_cursor_}) {
+    while (*cursor != next_seq_) {
+      const Slot& s = SlotOf(*cursor);
+      if (s.seq != *cursor || (s.state != State::kAnswered && s.state != State::kLost)) break;
+      ++*cursor;
+    }
+  }
 }
 
 void LinkMonitor::OnSent(std::uint32_t seq, std::int64_t send_ns) {
@@ -120,6 +131,7 @@ LinkMonitor::Result LinkMonitor::OnReply(const link::Uplink& u, std::int64_t rx_
   }
   s.state = State::kAnswered;
   --counters_.outstanding;
+  SkipSettled();
   return r;
 }
 

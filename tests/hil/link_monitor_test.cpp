@@ -47,7 +47,7 @@ TEST(LinkMonitor, OverdueNamesEachUnansweredFrameOnceAtItsLateDeadline) {
   m.OnReply(Reply(0), 1 * kMs);  // answered in time: never overdue
   std::vector<std::uint32_t> overdue;
   auto collect = [&](std::uint32_t s) { overdue.push_back(s); };
-  EXPECT_EQ(m.NextOverdueNs(), 5 * kMs);  // frame 0's deadline: answered, but the cursor looks there first
+  EXPECT_EQ(m.NextOverdueNs(), 10 * kMs);  // frame 1's: frame 0 is answered and waits for no deadline
   EXPECT_EQ(m.Overdue(10 * kMs - 1, collect), 0);
   EXPECT_EQ(m.Overdue(10 * kMs, collect), 1);  // frame 1, sent at 5 ms, unanswered at 10 ms
   EXPECT_EQ(m.NextOverdueNs(), 15 * kMs);
@@ -59,6 +59,46 @@ TEST(LinkMonitor, OverdueNamesEachUnansweredFrameOnceAtItsLateDeadline) {
   // The classification is the loss threshold's: frame 1 answered at 20 ms is late, not lost.
   EXPECT_EQ(m.OnReply(Reply(1), 20 * kMs).cls, ReplyClass::kLate);
   EXPECT_EQ(m.counters().lost, 0u);
+}
+
+// An answered frame waits for no deadline: the server's uplink thread sleeps
+// until the next deadline, and one that stayed on an answered frame (one
+// period, or the loss threshold, after its send) was a timer on the frame
+// grid, firing as the next frame came in.
+TEST(LinkMonitor, AnsweredFramesLeaveNoDeadline) {
+  LinkMonitor m({5 * kMs, 100 * kMs});
+  for (std::uint32_t k = 0; k < 50; ++k) {
+    const std::int64_t t = std::int64_t(k) * 5 * kMs;
+    m.OnSent(k, t);
+    EXPECT_EQ(m.NextOverdueNs(), t + 5 * kMs);
+    EXPECT_EQ(m.NextExpiryNs(), t + 100 * kMs);
+    m.OnReply(Reply(k, 7, k), t + kMs / 20);
+    EXPECT_EQ(m.NextOverdueNs(), INT64_MAX) << k;
+    EXPECT_EQ(m.NextExpiryNs(), INT64_MAX) << k;
+  }
+  // Out of order: frame 50's deadlines hold until it is answered too.
+  m.OnSent(50, 250 * kMs);
+  m.OnSent(51, 255 * kMs);
+  m.OnReply(Reply(51, 7, 51), 256 * kMs);
+  EXPECT_EQ(m.NextOverdueNs(), 255 * kMs);
+  EXPECT_EQ(m.NextExpiryNs(), 350 * kMs);
+  m.OnReply(Reply(50, 7, 50), 257 * kMs);
+  EXPECT_EQ(m.NextOverdueNs(), INT64_MAX);
+  EXPECT_EQ(m.NextExpiryNs(), INT64_MAX);
+  // A lost frame's deadlines are spent; the answered one after it waits for none.
+  m.OnSent(52, 260 * kMs);
+  m.OnSent(53, 265 * kMs);
+  m.OnReply(Reply(53, 7, 53), 266 * kMs);
+  std::vector<std::uint32_t> overdue, lost;
+  EXPECT_EQ(m.Overdue(265 * kMs, [&](std::uint32_t s) { overdue.push_back(s); }), 1);
+  EXPECT_EQ(m.NextOverdueNs(), INT64_MAX);
+  EXPECT_EQ(m.Expire(360 * kMs, [&](std::uint32_t s) { lost.push_back(s); }), 1);
+  EXPECT_EQ(m.NextExpiryNs(), INT64_MAX);
+  EXPECT_EQ(overdue, std::vector<std::uint32_t>{52});
+  EXPECT_EQ(lost, std::vector<std::uint32_t>{52});
+  EXPECT_EQ(m.counters().on_time, 52u);
+  EXPECT_EQ(m.counters().lost, 1u);
+  EXPECT_EQ(m.counters().outstanding, 0u);
 }
 
 TEST(LinkMonitor, LateLostDuplicateOutOfOrderUnknownAndAfterLoss) {

@@ -128,6 +128,11 @@ class LinkMonitor {
   };
   Slot& SlotOf(std::uint32_t seq) { return ring_[seq % kWindow]; }
   void Retire(Slot& s);
+  // Moves both cursors past the frames already answered or lost: neither
+  // can become overdue or lost again, so no deadline waits on them. Without
+  // it the next deadline was an answered frame's, one period or twenty after
+  // its send: a timer on the frame grid, firing as the next frame came in.
+  void SkipSettled();
 
   LinkMonitorConfig cfg_;
   std::array<Slot, kWindow> ring_{};
@@ -135,7 +140,8 @@ class LinkMonitor {
   bool have_answered_ = false;
   std::uint32_t newest_answered_ = 0;
   // Frames are sent in sequence order, so expiry walks them in that order
-  // from a cursor: O(1) per frame.
+  // from a cursor: O(1) per frame. Each cursor rests on the oldest frame
+  // still outstanding (SkipSettled), or one past the newest sent.
   bool have_sent_ = false;
   std::uint32_t expire_cursor_ = 0;  // oldest frame not yet past expiry
   std::uint32_t overdue_cursor_ = 0; // oldest frame not yet past late_after_ns
@@ -178,6 +184,7 @@ int LinkMonitor::Overdue(std::int64_t now_ns, F&& on_overdue) {
     }
     ++overdue_cursor_;
   }
+  SkipSettled();
   return n;
 }
 
@@ -196,6 +203,7 @@ int LinkMonitor::Expire(std::int64_t now_ns, F&& on_lost) {
     }
     ++expire_cursor_;
   }
+  SkipSettled();
   return n;
 }
 
