@@ -28,7 +28,8 @@
 # both the PIL and the x86 flight timed out on a few frames. QEMU and the
 # bridge run SCHED_FIFO 10 where the system allows it (--fc-fifo): a PIL
 # flight then takes 64 to 74 s at a load of 5 to 9 and 295 s at 20 to 33,
-# the x86 one 12 to 30 s (measured, controllers/pil/README.md). A flight
+# the x86 one 12 to 30 s (measured, controllers/pil/README.md); the two
+# flights of a controller run at once. A flight
 # still running after 900 s is stopped (SIGINT to all its processes) and
 # fails.
 #
@@ -52,17 +53,28 @@ chrt -f 10 true 2>/dev/null && FIFO=(--fc-fifo 10)
 # The images first (their build time is not a flight's).
 bash "$SRC/scripts/pil_image.sh" --build "$BUILD" >"$OUT/pil_image.txt" 2>&1 || { cat "$OUT/pil_image.txt"; exit 1; }
 sed 's/^/  /' "$OUT/pil_image.txt"
+# fly FC CONTROLLER: one lockstep flight, its exit status and wall time into $OUT/C-FC.rc.
+fly() {
+  local fc=$1 c=$2 t0 t1 rc
+  local extra=(--lockstep-timeout-ms 30000 --lost-ms 3000)
+  [ "$fc" = pil ] && extra+=(--pil-record "$OUT/$c.rec" "${FIFO[@]}")
+  t0=$(date +%s.%N)
+  timeout -s INT -k 30 900 bash "$SRC/scripts/hitl_loop.sh" --fc "$fc" --mode lockstep --controller "$c" --duration "$DURATION" --quiet \
+    --out "$OUT/$c-$fc" "${extra[@]}" >"$OUT/$c-$fc.txt" 2>&1
+  rc=$?
+  t1=$(date +%s.%N)
+  echo "$rc $(/usr/bin/python3 -c "print(f'{$t1 - $t0:.1f}')")" >"$OUT/$c-$fc.rc"
+}
 for c in BNC NDI INDI; do
+  # The two flights of a controller at once (each has its own ports and
+  # DDS partition, and lockstep makes each exact whatever the load): the
+  # x86 flight fits inside the PIL one, which keeps a core to itself.
+  fly pil "$c" &
+  pil_job=$!
+  fly emulator "$c"
+  wait "$pil_job"
   for fc in pil emulator; do
-    extra=(--lockstep-timeout-ms 30000 --lost-ms 3000)
-    [ "$fc" = pil ] && extra+=(--pil-record "$OUT/$c.rec" "${FIFO[@]}")
-    t0=$(date +%s.%N)
-    timeout -s INT -k 30 900 bash "$SRC/scripts/hitl_loop.sh" --fc "$fc" --mode lockstep --controller "$c" --duration "$DURATION" --quiet \
-      --out "$OUT/$c-$fc" "${extra[@]}" >"$OUT/$c-$fc.txt" 2>&1
-    rc=$?
-    t1=$(date +%s.%N)
-    [ "$rc" -eq 77 ] && { cat "$OUT/$c-$fc.txt"; exit 77; }
-    echo "$rc $(/usr/bin/python3 -c "print(f'{$t1 - $t0:.1f}')")" >"$OUT/$c-$fc.rc"
+    [ "$(cut -d' ' -f1 "$OUT/$c-$fc.rc")" = 77 ] && { cat "$OUT/$c-$fc.txt"; exit 77; }
   done
   # Open loop: the image's downlinks through the emulator.
   port=$((46300 + 2 * ($$ % 400)))
