@@ -26,6 +26,7 @@
 #include <iterator>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,7 @@
 #include "xvert/sim/config_io.hpp"
 #include "xvert/sim/dispersion_io.hpp"
 #include "xvert/sim/experiment.hpp"
+#include "xvert/sim/trim.hpp"
 
 extern char** environ;
 
@@ -235,6 +237,19 @@ std::string EvalCell(const hil::Evaluation& e) {
   return b;
 }
 
+// ", 1 more drawn and set aside (hover throttle above 0.95: samples 7)",
+// or nothing when no airframe was screened out.
+std::string SetAsideText(const hil::TuneProblem& p) {
+  if (p.plants_set_aside.empty()) return "";
+  std::string t = ", " + std::to_string(p.plants_set_aside.size()) + " more drawn and set aside (hover throttle above ";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", p.max_hover_throttle);
+  t += b;
+  t += p.plants_set_aside.size() == 1 ? ": sample" : ": samples";
+  for (std::size_t i = 0; i < p.plants_set_aside.size(); ++i) t += (i ? ", " : " ") + std::to_string(p.plants_set_aside[i]);
+  return t + ")";
+}
+
 // What an evaluation scores, in words: "1 * mean RMS_q + 1 * mean mu over
 // seeds 1..4", and with dispersions the risk term and the plants.
 std::string ObjectiveText(const hil::TuneProblem& p) {
@@ -247,6 +262,7 @@ std::string ObjectiveText(const hil::TuneProblem& p) {
                   "scored as the flights' mean + %.3g * p90", p.plants.size(), p.dispersions.source.c_str(),
                   p.risk_weight);
     t += b;
+    t += SetAsideText(p);
   }
   return t;
 }
@@ -271,6 +287,7 @@ struct Common {
   std::uint64_t dispersion_seed = 1;
   double risk_weight = 1.0;
   double max_crash_fraction = 0.2;
+  double max_hover_throttle = 0.0;
 
   // After parsing: the command-path settings from their names. Throws on a
   // bad --fc-compute.
@@ -315,6 +332,10 @@ struct Common {
                     "with --dispersions: a gain set counts as flown with at most this fraction of crashed flights "
                     "(some dispersed airframes cannot take off with any gains)")
         ->check(CLI::Range(0.0, 1.0));
+    app->add_option("--max-hover-throttle", max_hover_throttle,
+                    "with --dispersions: fly only the airframes that hover at most at this throttle (tau_t0, as "
+                    "xvert_trim --dispersions prints it); the others are set aside and counted (0: fly all)")
+        ->check(CLI::Range(0.0, 1.0));
   }
 
   hil::TuneProblem Problem(const std::string& gains_path, ctrl::ControllerKind kind) const {
@@ -336,6 +357,14 @@ struct Common {
       const sim::LoadedExperiment& e = p.experiment;
       p.dispersions = sim::LoadDispersions(dispersions_path, e.vehicle, e.sensors, e.wind);
       p.plants = sim::DrawPlants(p.dispersions, e.vehicle, e.sensors, dispersion_seed, samples, e.wind);
+      if (max_hover_throttle > 0.0) {
+        p.max_hover_throttle = max_hover_throttle;
+        p.plants = sim::PlantsThatHover(p.dispersions, p.plants, e.vehicle, e.sensors, e.wind, max_hover_throttle,
+                                        &p.plants_set_aside);
+        if (p.plants.empty())
+          throw std::runtime_error("no airframe of " + dispersions_path + " hovers at a throttle of at most " +
+                                   std::to_string(max_hover_throttle));
+      }
       p.risk_weight = risk_weight;
       p.max_crash_fraction = max_crash_fraction;
     }
@@ -486,10 +515,11 @@ int RunReplay(const DelaySource& src, const Common& c, const std::string& contro
               ev.mu_mean, ev.objective, ev.seeds_crashed, ev.seeds);
   if (!p.plants.empty()) {
     // Of every flight, crashed ones included (their RMS_q as +inf).
-    std::printf("replay over %zu dispersed plants x %zu seeds (%s): objective mean %.6f, p90 %.6f, p95 %.6f; "
+    std::printf("replay over %zu dispersed plants x %zu seeds (%s%s): objective mean %.6f, p90 %.6f, p95 %.6f; "
                 "RMS_q p95 of the flights that took off %.6f; crashed in flight %.1f %%, did not take off %.1f %%\n",
-                p.plants.size(), p.seeds.size(), p.dispersions.source.c_str(), ev.objective_mean, ev.objective_p90,
-                ev.objective_p95, ev.rms_q_p95, 100.0 * (ev.seeds_crashed - ev.no_takeoff) / std::max(1, ev.seeds),
+                p.plants.size(), p.seeds.size(), p.dispersions.source.c_str(), SetAsideText(p).c_str(),
+                ev.objective_mean, ev.objective_p90, ev.objective_p95, ev.rms_q_p95,
+                100.0 * (ev.seeds_crashed - ev.no_takeoff) / std::max(1, ev.seeds),
                 100.0 * ev.no_takeoff / std::max(1, ev.seeds));
   }
   return ev.flown ? 0 : 1;

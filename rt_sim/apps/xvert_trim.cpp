@@ -42,11 +42,7 @@ static int PrintDispersedTrims(const std::string& vehicle, const std::string& di
                 dispersions.c_str(), static_cast<unsigned long long>(seed), e.trim.tau_t0);
     std::printf("  %6s %10s %14s\n", "sample", "tau_t0", "Omega_0/max");
     for (const sim::PlantSample& s : sim::DrawPlants(set, e.vehicle, e.sensors, seed, n, e.wind)) {
-      sim::VehicleParams v = e.vehicle;
-      sim::SensorParams sensors = e.sensors;
-      sim::WindParams wind = e.wind;
-      sim::ApplyPlantSample(set, s, &v, &sensors, &wind);
-      const sim::HoverTrim t = sim::SolveHoverTrim(sim::VehicleModel(v));
+      const sim::HoverTrim t = sim::DispersedHoverTrim(set, s, e.vehicle, e.sensors, e.wind);
       tau.push_back(t.tau_t0);
       cannot += t.tau_t0 > 1.0;
       little += t.tau_t0 > 0.9;

@@ -176,4 +176,27 @@ StateVector RestingOnGround(const VehicleParams& p) {
   return x;
 }
 
+HoverTrim DispersedHoverTrim(const DispersionSet& set, const PlantSample& s, const VehicleParams& vehicle,
+                             const SensorParams& sensors, const WindParams& wind) {
+  VehicleParams v = vehicle;
+  SensorParams sn = sensors;
+  WindParams w = wind;
+  ApplyPlantSample(set, s, &v, &sn, &w);
+  return SolveHoverTrim(VehicleModel(v));
+}
+
+std::vector<PlantSample> PlantsThatHover(const DispersionSet& set, const std::vector<PlantSample>& plants,
+                                         const VehicleParams& vehicle, const SensorParams& sensors,
+                                         const WindParams& wind, double max_tau_t0, std::vector<int>* set_aside) {
+  std::vector<PlantSample> kept;
+  for (const PlantSample& s : plants) {
+    if (DispersedHoverTrim(set, s, vehicle, sensors, wind).tau_t0 <= max_tau_t0) {
+      kept.push_back(s);
+    } else if (set_aside) {
+      set_aside->push_back(s.index);
+    }
+  }
+  return kept;
+}
+
 }  // namespace xvert::sim

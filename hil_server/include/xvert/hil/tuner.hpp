@@ -124,6 +124,10 @@ struct TuneProblem {
   std::vector<sim::PlantSample> plants;
   double risk_weight = 1.0;
   double max_crash_fraction = 0.0;
+  // The airframes drawn but not flown: their hover throttle exceeded
+  // max_hover_throttle (sim::PlantsThatHover; 0: none screened out).
+  double max_hover_throttle = 0.0;
+  std::vector<int> plants_set_aside;
 };
 
 // Flies `gains` over the problem's seeds under its delay (or under `delay`

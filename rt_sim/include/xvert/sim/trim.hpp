@@ -6,7 +6,10 @@
 
 #include <Eigen/Dense>
 
+#include <vector>
+
 #include "xvert/ctrl/control_model.hpp"
+#include "xvert/sim/dispersion.hpp"
 #include "xvert/sim/model.hpp"
 
 namespace xvert::sim {
@@ -34,6 +37,21 @@ StateVector HoverState(double omega_radps);
 double SteadyOmega(const VehicleModel& model, double tau);
 
 HoverTrim SolveHoverTrim(const VehicleModel& model);
+
+// The hover trim of one dispersed airframe: the nominal vehicle with the
+// sample's values (ApplyPlantSample), trimmed.
+HoverTrim DispersedHoverTrim(const DispersionSet& set, const PlantSample& s, const VehicleParams& vehicle,
+                             const SensorParams& sensors, const WindParams& wind);
+
+// The airframes that hover with throttle to spare: the plants whose hover
+// throttle tau_t,0 is at most max_tau_t0, in their order. The indices of
+// the others go to *set_aside (when not null). A vehicle needing all its
+// throttle to hover has none left to climb or to control attitude, which
+// no gain set can give it: a campaign screens such airframes out, and says
+// how many, as one would before a first flight.
+std::vector<PlantSample> PlantsThatHover(const DispersionSet& set, const std::vector<PlantSample>& plants,
+                                         const VehicleParams& vehicle, const SensorParams& sensors,
+                                         const WindParams& wind, double max_tau_t0, std::vector<int>* set_aside);
 
 // The paper's printed G (48), diagonal.
 inline Eigen::Vector3d PaperGDiagonal() { return {-25.492, -95.726, -274.151}; }
