@@ -226,8 +226,29 @@ SIM_ARGS=(--mode "$MODE" --controller "$CONTROLLER" --gains "$GAINS" --seed "$SE
 [ "$MODE" = lockstep ] && SIM_ARGS+=(--lockstep-timeout-ms "$LOCKSTEP_TIMEOUT_MS")
 [ "$QUIET" -eq 1 ] && SIM_ARGS+=(--quiet)
 log "xvert_rt_sim ${SIM_ARGS[*]} ${EXTRA[*]}"
-"$BUILD/rt_sim/xvert_rt_sim" "${SIM_ARGS[@]}" "${EXTRA[@]}" >"$OUT/rt_sim.txt"
+"$BUILD/rt_sim/xvert_rt_sim" "${SIM_ARGS[@]}" "${EXTRA[@]}" >"$OUT/rt_sim.txt" &
+SIM_PID=$!
+PIDS+=("$SIM_PID")
+# XVERT_HANG_DUMP_S=S (the tests set it): if rt_sim still runs after S
+# seconds, every thread's stack of every process of the run goes to
+# $OUT/hang_stacks.txt (gdb), so that a hang a test then times out on can
+# be read afterwards. The run itself goes on.
+WATCH_PID=""
+if [ -n "${XVERT_HANG_DUMP_S:-}" ] && command -v gdb >/dev/null 2>&1; then
+  (
+    sleep "$XVERT_HANG_DUMP_S"
+    kill -0 "$SIM_PID" 2>/dev/null || exit 0
+    for p in "${PIDS[@]}"; do
+      echo "=== pid $p: $(tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null)"
+      gdb -p "$p" -batch -ex "thread apply all bt" 2>/dev/null | grep -E '^(Thread|#)'
+    done >"$OUT/hang_stacks.txt"
+    echo "hitl_loop: rt_sim still running after $XVERT_HANG_DUMP_S s: stacks in $OUT/hang_stacks.txt" >&2
+  ) &
+  WATCH_PID=$!
+fi
+wait "$SIM_PID"
 rc=$?
+[ -n "$WATCH_PID" ] && { kill "$WATCH_PID" 2>/dev/null; wait "$WATCH_PID" 2>/dev/null; }
 # Let the server settle every frame (answered or lost) before it stops.
 sleep "$(/usr/bin/python3 -c "print(max(0.3, $LOST_MS / 1000.0 + 0.2))")"
 cleanup
