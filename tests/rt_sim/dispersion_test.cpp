@@ -18,6 +18,7 @@
 #include "xvert/sim/config_io.hpp"
 #include "xvert/sim/dispersion_io.hpp"
 #include "xvert/sim/statistics.hpp"
+#include "xvert/sim/trim.hpp"
 
 namespace xvert::sim {
 namespace {
@@ -188,6 +189,38 @@ TEST(Dispersion, NominalValuesLeaveThePlantAsItWas) {
   EXPECT_EQ(v.prop_pos_left_m, n.v.prop_pos_left_m);
   EXPECT_EQ(s.acc_scale, n.s.acc_scale);
   EXPECT_EQ(v.mass_kg, n.v.mass_kg);
+}
+
+// The hover trim of a sample at the nominal values is the nominal trim; the
+// screen keeps exactly the airframes at or below the throttle, in order, and
+// names the others.
+TEST(Dispersion, HoverScreenKeepsExactlyTheAirframesAtOrBelowTheThrottle) {
+  const Nominal n;
+  const DispersionSet set = LoadDispersions(kShipped, n.v, n.s);
+  PlantSample nominal;
+  for (const Dispersion& d : set.items)
+    nominal.values.push_back(DispersedParameters()[d.parameter].get(n.v, n.s, WindParams{}));
+  EXPECT_EQ(DispersedHoverTrim(set, nominal, n.v, n.s, WindParams{}).tau_t0,
+            SolveHoverTrim(VehicleModel(n.v)).tau_t0);
+
+  const std::vector<PlantSample> plants = DrawPlants(set, n.v, n.s, 1, 16);
+  std::vector<double> tau;
+  for (const PlantSample& p : plants) tau.push_back(DispersedHoverTrim(set, p, n.v, n.s, WindParams{}).tau_t0);
+  // Seed 1 of the shipped file has an airframe that cannot hover at all.
+  EXPECT_GT(*std::max_element(tau.begin(), tau.end()), 1.0);
+  for (double limit : {0.85, 0.9, 0.95, 1.0}) {
+    std::vector<int> aside;
+    const std::vector<PlantSample> kept = PlantsThatHover(set, plants, n.v, n.s, WindParams{}, limit, &aside);
+    std::vector<int> want_kept, want_aside;
+    for (std::size_t i = 0; i < plants.size(); ++i) (tau[i] <= limit ? want_kept : want_aside).push_back(plants[i].index);
+    std::vector<int> got_kept;
+    for (const PlantSample& p : kept) got_kept.push_back(p.index);
+    EXPECT_EQ(got_kept, want_kept) << limit;
+    EXPECT_EQ(aside, want_aside) << limit;
+    EXPECT_EQ(kept.size() + aside.size(), plants.size());
+    for (const PlantSample& p : kept) EXPECT_EQ(p.values, plants[static_cast<std::size_t>(p.index)].values);
+  }
+  EXPECT_TRUE(PlantsThatHover(set, plants, n.v, n.s, WindParams{}, 0.5, nullptr).empty());
 }
 
 // --- Bad input ---------------------------------------------------------------

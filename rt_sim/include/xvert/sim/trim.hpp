@@ -4,9 +4,9 @@
 // of the full model at hover (rt_sim/README.md, "Trim and G").
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "xvert/ctrl/control_model.hpp"
 #include "xvert/sim/dispersion.hpp"
