@@ -190,6 +190,10 @@ foreach(t frames_reach_reader lockstep_deterministic lockstep_virtual_delay dds_
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
+# Three whole lockstep flights: about 30 s on an idle machine, but each took
+# 90 s at a load of 10 to 11 (every step waits for six wake-ups); each flight
+# has 300 s (hitl_loop_controllers.sh).
+set_tests_properties(integration.hitl_loop_controllers PROPERTIES TIMEOUT 960)
 
 # DDS Security (hil_server/README.md, "DDS Security"): the strangers'
 # commands with the rig's security on and, for the command gate alone, off;

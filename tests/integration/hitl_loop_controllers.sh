@@ -3,9 +3,9 @@
 # whole benchmark maneuver through xvert_hil_server and xvert_fc_emulator
 # (lockstep: deterministic and fast), each with mean RMS_q under 0.03 and no
 # ground contact between take-off and landing, and every frame sent to the
-# FC is accounted for (answered or lost). A flight still running after 150 s
-# (about 10 s alone, 25 s under a load of 10) is stopped and fails, with
-# the stacks of its processes taken at 100 s (XVERT_HANG_DUMP_S).
+# FC is accounted for (answered or lost). A flight still running after 300 s
+# (about 10 s alone, 90 s at a load of 10 to 11) is stopped and fails, with
+# the stacks of its processes taken at 200 s (XVERT_HANG_DUMP_S).
 set -uo pipefail
 BUILD=$1
 SRC=$2
@@ -13,10 +13,10 @@ OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 status=0
 for c in BNC NDI INDI; do
-  XVERT_HANG_DUMP_S=100 timeout -s INT -k 10 150 bash "$SRC/scripts/hitl_loop.sh" --mode lockstep --controller "$c" \
+  XVERT_HANG_DUMP_S=200 timeout -s INT -k 10 300 bash "$SRC/scripts/hitl_loop.sh" --mode lockstep --controller "$c" \
     --quiet --out "$OUT/$c" >"$OUT/$c.txt" 2>&1
   rc=$?
-  [ -s "$OUT/$c/hang_stacks.txt" ] && { echo "--- $c: stacks taken at 100 s"; cat "$OUT/$c/hang_stacks.txt"; }
+  [ -s "$OUT/$c/hang_stacks.txt" ] && { echo "--- $c: stacks taken at 200 s"; cat "$OUT/$c/hang_stacks.txt"; }
   line=$(grep '^Tracking' "$OUT/$c.txt")
   /usr/bin/python3 - "$OUT/$c" "$c" "$rc" <<'PY' || status=1
 import json, sys
