@@ -29,7 +29,7 @@
 #
 #   scripts/retune_robust.sh [--controllers "INDI NDI"] [--delay constant:1.5]
 #       [--fc-compute constant:1.0] [--samples 16] [--held-out 200]
-#       [--max-evals 150] [--seeds 4] [--risk-weight 1] [--max-hover-throttle 0.95]
+#       [--max-evals 150] [--seeds 4] [--risk-weight 0.5] [--max-hover-throttle 0.95]
 #       [--out DIR (out/retune_robust)]
 # Exit status 0 when, for every controller, the robust set's held-out mean
 # and p90 are at most the nominal set's; 1 if not; 2 on bad usage or a
@@ -37,7 +37,7 @@
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
-CTRLS="INDI NDI" DELAY="constant:1.5" FC="constant:1.0" SAMPLES=16 HELD=200 MAX_EVALS=150 SEEDS=4 RISK=1 HOVER=0.95
+CTRLS="INDI NDI" DELAY="constant:1.5" FC="constant:1.0" SAMPLES=16 HELD=200 MAX_EVALS=150 SEEDS=4 RISK=0.5 HOVER=0.95
 OUT="$ROOT/out/retune_robust"
 while [ $# -gt 0 ]; do
   case "$1" in
