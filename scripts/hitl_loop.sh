@@ -125,6 +125,9 @@ cleanup() {
   if [ -n "$CANIF" ]; then ip link del "$CANIF" 2>/dev/null; fi
 }
 trap cleanup EXIT
+# A stop (SIGINT, SIGTERM: a user, `timeout`) ends the script, and so the run:
+# cleanup stops every process of it.
+trap 'exit 130' INT TERM
 log() { [ "$QUIET" -eq 1 ] || echo "[hitl] $*" >&2; }
 
 FC_RUN=()
@@ -236,7 +239,12 @@ PIDS+=("$SIM_PID")
 WATCH_PID=""
 if [ -n "${XVERT_HANG_DUMP_S:-}" ] && command -v gdb >/dev/null 2>&1; then
   (
-    sleep "$XVERT_HANG_DUMP_S"
+    # Stopped (the run ended first): its sleep goes too, so that nothing
+    # keeps the script's output open.
+    trap '[ -n "${sp:-}" ] && kill "$sp" 2>/dev/null; exit 0' TERM
+    sleep "$XVERT_HANG_DUMP_S" &
+    sp=$!
+    wait "$sp"
     kill -0 "$SIM_PID" 2>/dev/null || exit 0
     for p in "${PIDS[@]}"; do
       echo "=== pid $p: $(tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null)"
