@@ -31,6 +31,14 @@ struct Nominal {
   SensorParams s = LoadSensors(kVehicle);
 };
 
+// A sample holding every parameter of the set at its nominal value.
+PlantSample NominalSample(const DispersionSet& set, const Nominal& n) {
+  PlantSample p;
+  for (const Dispersion& d : set.items)
+    p.values.push_back(DispersedParameters()[d.parameter].get(n.v, n.s, WindParams{}));
+  return p;
+}
+
 Dispersion Of(const char* name, DistributionKind k, double a, double b = 0.0) {
   Dispersion d;
   d.parameter = FindDispersedParameter(name);
@@ -178,9 +186,7 @@ TEST(Dispersion, ShippedFileGivesPhysicalPlantsAndMovesWhatItNames) {
 TEST(Dispersion, NominalValuesLeaveThePlantAsItWas) {
   const Nominal n;
   const DispersionSet set = LoadDispersions(kShipped, n.v, n.s);
-  PlantSample p;
-  for (const Dispersion& d : set.items)
-    p.values.push_back(DispersedParameters()[d.parameter].get(n.v, n.s, WindParams{}));
+  const PlantSample p = NominalSample(set, n);
   VehicleParams v = n.v;
   SensorParams s = n.s;
   ApplyPlantSample(set, p, &v, &s);
@@ -197,10 +203,7 @@ TEST(Dispersion, NominalValuesLeaveThePlantAsItWas) {
 TEST(Dispersion, HoverScreenKeepsExactlyTheAirframesAtOrBelowTheThrottle) {
   const Nominal n;
   const DispersionSet set = LoadDispersions(kShipped, n.v, n.s);
-  PlantSample nominal;
-  for (const Dispersion& d : set.items)
-    nominal.values.push_back(DispersedParameters()[d.parameter].get(n.v, n.s, WindParams{}));
-  EXPECT_EQ(DispersedHoverTrim(set, nominal, n.v, n.s, WindParams{}).tau_t0,
+  EXPECT_EQ(DispersedHoverTrim(set, NominalSample(set, n), n.v, n.s, WindParams{}).tau_t0,
             SolveHoverTrim(VehicleModel(n.v)).tau_t0);
 
   const std::vector<PlantSample> plants = DrawPlants(set, n.v, n.s, 1, 16);
