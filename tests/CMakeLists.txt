@@ -185,7 +185,7 @@ target_compile_options(xvert_test_intruder PRIVATE ${XVERT_WARNINGS})
 # 77 reports a skip (with its reason on stdout). Run one at a time: they
 # pace real-time loops on a 2-core machine.
 foreach(t frames_reach_reader lockstep_deterministic lockstep_virtual_delay dds_across_netns signal_and_refusal
-          stranger_commands failsafe_stale_path full_disk server_policy_late hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot hitl_loop_can)
+          stranger_commands failsafe_stale_path full_disk server_policy_late command_pairing hitl_loop_controllers hitl_loop_netns hitl_loop_impairment hitl_loop_reboot hitl_loop_can)
   add_test(NAME integration.${t}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/${t}.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(integration.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 RUN_SERIAL TRUE)

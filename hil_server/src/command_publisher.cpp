@@ -4,8 +4,27 @@
 
 namespace xvert::hil {
 
+void CommandPublisher::PairWith(std::uint32_t run_id) {
+  have_paired_ = true;
+  paired_run_ = run_id;
+  if (!have_frames_ || frames_run_ != run_id) return;  // no frame of it seen: nobody to wait for
+  const std::int64_t t0 = rt::MonotonicNs();
+  if (!writer_.WaitForReaderOf(frames_writer_, kPairWait)) {
+    ++unpaired_runs_;
+    lines_.Printf("[hil] run %u: the command writer did not pair with the simulator's command reader within %lld s; "
+                  "its first commands may be lost",
+                  run_id, static_cast<long long>(kPairWait.count() / 1000));
+    return;
+  }
+  const double waited_ms = double(rt::MonotonicNs() - t0) * 1e-6;
+  if (waited_ms >= 1.0)
+    lines_.Printf("[hil] run %u: the first command waited %.0f ms for the command writer to pair with the simulator",
+                  run_id, waited_ms);
+}
+
 void CommandPublisher::Publish(std::uint32_t run_id, std::uint32_t seq, msg::CommandSource src, float delta_right_rad,
                                float delta_left_rad, float tau_right, float tau_left) {
+  if (!have_paired_ || run_id != paired_run_) PairWith(run_id);
   const float dr = delta_right_rad, dl = delta_left_rad, tr = tau_right, tl = tau_left;
   command_.run_id(run_id);
   command_.frame_seq(seq);

@@ -44,7 +44,7 @@ DownlinkPath::DownlinkPath(FcLink& fc, dds::Reader<msg::SensorFrame>& frames, co
 
 void DownlinkPath::OnFrames() {
   EnterOnFirstFrame();
-  while (frames_.Take(&f_)) {
+  while (frames_.TakeWithWriter(&f_, &f_writer_)) {
     const std::int64_t taken_ns = rt::MonotonicNs();  // the reader handed the sample over
     taken_.Count(f_.run_id(), f_.seq());
     dds_hop_out_.Record(taken_ns - static_cast<std::int64_t>(f_.send_mono_ns()));
@@ -71,7 +71,7 @@ void DownlinkPath::Send(std::int64_t taken_ns) {
   // Announce the frame before it goes out, so that its reply can never be
   // seen before the frame is.
   if (!sent_q_->Push({d.run_id, d.seq, static_cast<std::int64_t>(d.send_time_ns),
-                      static_cast<std::int64_t>(f_.send_mono_ns())})) {
+                      static_cast<std::int64_t>(f_.send_mono_ns()), f_writer_})) {
     ++sent_dropped_;
     return;
   }

@@ -49,6 +49,7 @@ struct SentFrame {
   std::uint32_t seq;
   std::int64_t send_ns;        // server clock, also on the wire
   std::int64_t frame_mono_ns;  // the simulator's send time of the frame
+  std::array<std::uint8_t, 16> writer;  // the frame's DDS writer (dds::SampleMeta::writer_guid)
 };
 
 // Downlink thread -> uplink thread: a frame's server-downlink time, and the
@@ -93,6 +94,7 @@ class DownlinkPath {
   std::array<pthread_t, 4> threads_{};
   std::size_t thread_count_ = 0;
   msg::SensorFrame f_;
+  std::array<std::uint8_t, 16> f_writer_{};
   std::array<std::uint8_t, link::kDownlinkSize> buf_{};
   std::unique_ptr<rt::SpscQueue<SentFrame, 8192>> sent_q_;
   std::unique_ptr<rt::SpscQueue<DownlinkTime, 1024>> time_q_;

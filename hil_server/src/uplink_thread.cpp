@@ -17,7 +17,7 @@ UplinkThread::UplinkThread(const ServerOptions& o, ServerEndpoints& ep, Downlink
       rows_(rows),
       soak_(soak),
       session_(o.monitor),
-      commands_(*ep.commands),
+      commands_(*ep.commands, lines),
       stats_(*ep.link_stats, o.stats_period_s, o.progress),
       telemetry_(*ep.telemetry, o.dds_priority),
       policy_(o.policy, o.hover_tau),
@@ -72,7 +72,7 @@ void UplinkThread::DrainSent() {
     std::uint32_t previous = 0;
     if (session_.OnSent(s.run_id, s.seq, s.send_ns, &previous))
       lines_.Printf("[hil] new simulator run %u (previous %u)", s.run_id, previous);
-    commands_.OnFrameSent(s.seq, s.frame_mono_ns);
+    commands_.OnFrameSent(s.run_id, s.seq, s.frame_mono_ns, s.writer);
   }
   DownlinkTime t{};
   while (downlink_.PopTime(&t)) time_.AddDownlink(t.total_ns, t.sendto_ns);
@@ -124,6 +124,7 @@ void UplinkThread::Close(ServerResult* r) {
   uplink_.Count(r);
   r->failsafe_commands = policy_.failsafe_commands();
   r->commands_published = commands_.published();
+  r->unpaired_runs = commands_.unpaired_runs();
   r->log_dropped = rows_.dropped();
   r->summaries = soak_.written();
   r->summary_lines_lost = soak_.lines_lost();

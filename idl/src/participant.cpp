@@ -395,13 +395,21 @@ struct ParticipantImpl {
   }
 };
 
-// Matched-endpoint count, kept by the Fast DDS listener thread.
+// The matched endpoints, kept by the Fast DDS listener thread: how many,
+// and which (each match and unmatch names the remote endpoint's GUID).
 class MatchCount {
  public:
-  void Set(int n) {
+  using Guid = std::array<std::uint8_t, 16>;
+
+  void Set(const fdds::MatchedStatus& s, const fdds::InstanceHandle_t& last) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      count_ = n;
+      count_ = s.current_count;
+      Guid g;
+      for (std::size_t i = 0; i < g.size(); ++i) g[i] = last.value[i];
+      const auto it = std::find(peers_.begin(), peers_.end(), g);
+      if (s.current_count_change > 0 && it == peers_.end()) peers_.push_back(g);
+      if (s.current_count_change < 0 && it != peers_.end()) peers_.erase(it);
     }
     cv_.notify_all();
   }
@@ -413,11 +421,18 @@ class MatchCount {
     std::unique_lock<std::mutex> lock(mutex_);
     return cv_.wait_for(lock, timeout, [&] { return count_ >= n; });
   }
+  // An endpoint of the participant of `guid` (its 12-byte prefix) matched.
+  bool WaitForParticipant(const Guid& guid, std::chrono::milliseconds timeout) const {
+    auto same = [&guid](const Guid& g) { return std::equal(g.begin(), g.begin() + 12, guid.begin()); };
+    std::unique_lock<std::mutex> lock(mutex_);
+    return cv_.wait_for(lock, timeout, [&] { return std::any_of(peers_.begin(), peers_.end(), same); });
+  }
 
  private:
   mutable std::mutex mutex_;
   mutable std::condition_variable cv_;
   int count_ = 0;
+  std::vector<Guid> peers_;
 };
 
 struct WriterImpl final : fdds::DataWriterListener {
@@ -436,7 +451,7 @@ struct WriterImpl final : fdds::DataWriterListener {
     }
   }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched.Set(s.current_count);
+    matched.Set(s, s.last_subscription_handle);
   }
 };
 
@@ -462,7 +477,7 @@ struct ReaderImpl final : fdds::DataReaderListener {
     subscriber->delete_datareader(reader);
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
-    matched.Set(s.current_count);
+    matched.Set(s, s.last_publication_handle);
   }
   // Reader::OnData's callback, called under its mutex: calls never overlap,
   // and replacing it waits for a call in progress.
@@ -486,6 +501,11 @@ int UntypedWriter::matched() const noexcept { return impl_->matched.Get(); }
 
 bool UntypedWriter::WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept {
   return impl_->matched.WaitFor(n, timeout);
+}
+
+bool UntypedWriter::WaitForReaderOf(const std::array<std::uint8_t, 16>& guid,
+                                    std::chrono::milliseconds timeout) const noexcept {
+  return impl_->matched.WaitForParticipant(guid, timeout);
 }
 
 namespace {
@@ -521,6 +541,17 @@ bool UntypedReader::Take(void* sample, SampleMeta* meta) noexcept {
   while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
     if (info.valid_data) {
       if (meta) FillMeta(info, meta);
+      return true;
+    }
+  }
+  return false;
+}
+
+bool UntypedReader::TakeWithWriter(void* sample, std::array<std::uint8_t, 16>* writer_guid) noexcept {
+  fdds::SampleInfo info;
+  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) {
+      for (std::size_t i = 0; i < writer_guid->size(); ++i) (*writer_guid)[i] = info.publication_handle.value[i];
       return true;
     }
   }

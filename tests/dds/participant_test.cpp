@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -304,6 +306,68 @@ TEST(Partition, AReaderInAnotherPartitionReceivesNothing) {
   EXPECT_FALSE(r_other->WaitTake(&got, milliseconds(200)));
   EXPECT_EQ(r_other->matched(), 0);
   EXPECT_EQ(w->matched(), 1);
+}
+
+// --- Which reader a writer has paired with ----------------------------------
+
+std::string Hex(const std::array<std::uint8_t, 16>& g, std::size_t n) {
+  std::string s;
+  char b[3];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(b, sizeof b, "%02x", g[i]);
+    s += b;
+  }
+  return s;
+}
+
+// The server's command writer, a monitor reading commands and a simulator
+// whose frames the server takes: WaitForReaderOf(the frame's writer) is
+// true only while the simulator's own command reader is matched, whatever
+// else the writer has matched.
+TEST(WaitForReaderOf, WaitsForAReaderOfThatParticipantOnly) {
+  const std::string part = TestPartition();
+  auto server = MustCreate(Config(part, false));
+  auto monitor = MustCreate(Config(part, false));
+  auto sim = MustCreate(Config(part, false));
+  ASSERT_TRUE(server && monitor && sim);
+  std::string err;
+  auto commands = server->MakeWriter<msg::ActuatorCommand>(msg::topic::kActuatorCommand, Qos::kLockstep, &err);
+  auto frames_in = server->MakeReader<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kLockstep, &err);
+  auto watching = monitor->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, Qos::kLockstep, &err);
+  auto frames_out = sim->MakeWriter<msg::SensorFrame>(msg::topic::kSensorFrame, Qos::kLockstep, &err);
+  ASSERT_TRUE(commands && frames_in && watching && frames_out) << err;
+  ASSERT_TRUE(commands->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(frames_out->WaitForMatch(1, kMatchTimeout));
+  ASSERT_TRUE(frames_out->Write(Frame(1)));
+  std::array<std::uint8_t, 16> writer{};
+  msg::SensorFrame got;
+  const auto until = Clock::now() + kMatchTimeout;
+  bool taken = false;
+  while (!taken && Clock::now() < until) {
+    taken = frames_in->TakeWithWriter(&got, &writer);
+    if (!taken) std::this_thread::sleep_for(milliseconds(5));
+  }
+  ASSERT_TRUE(taken);
+  EXPECT_EQ(got.seq(), 1u);
+  EXPECT_EQ(Hex(writer, 12), sim->GuidPrefix());
+
+  // Only the monitor's reader: matched, but not the simulator's.
+  EXPECT_EQ(commands->matched(), 1);
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(commands->WaitForReaderOf(writer, milliseconds(300)));
+  EXPECT_GE(Clock::now() - t0, milliseconds(300));
+
+  auto mine = sim->MakeReader<msg::ActuatorCommand>(msg::topic::kActuatorCommand, Qos::kLockstep, &err);
+  ASSERT_TRUE(mine) << err;
+  EXPECT_TRUE(commands->WaitForReaderOf(writer, kMatchTimeout));
+  EXPECT_EQ(commands->matched(), 2);
+
+  // Gone again: the writer says so.
+  mine.reset();
+  const auto until_gone = Clock::now() + kMatchTimeout;
+  while (commands->matched() > 1 && Clock::now() < until_gone) std::this_thread::sleep_for(milliseconds(10));
+  ASSERT_EQ(commands->matched(), 1);
+  EXPECT_FALSE(commands->WaitForReaderOf(writer, milliseconds(100)));
 }
 
 // --- A lab: one watcher, several rigs ----------------------------------------

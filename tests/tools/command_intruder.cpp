@@ -17,8 +17,12 @@
 // the last frame it saw if any (run id and seq), else run 0.
 //
 // With --write frames it is a stranger simulator instead: it publishes
-// sensor frames of its own at 200 Hz (run id 4242), for a server to answer
-// or not; it prints "frames 0 written N".
+// sensor frames of its own at 200 Hz (run id 4242; a vehicle at rest in
+// hover attitude, which an FC answers), for a server to answer or not; it prints "frames 0 written N". With --read-commands-after S as
+// well, it makes a command reader S seconds after its frame writer has
+// matched a reader (a simulator whose reader comes late) and prints
+// "commands N first for frame F" (F: the lowest frame seq of run 4242
+// among the commands it got; -1 with none).
 //
 // Credentials (DDS Security, hil_server/README.md): none by default, a
 // participant that cannot authenticate. With --security-dir DIR --role R it
@@ -28,7 +32,7 @@
 // exits 3.
 //
 //   xvert_test_intruder --partition P [--values roll|nan|range] [--name N]
-//       [--write commands|frames] [--blind] [--security-dir DIR --role R]
+//       [--write commands|frames [--read-commands-after S]] [--blind] [--security-dir DIR --role R]
 //       [--udp-only] [--peer IP] [--domain D] [--duration S]
 #include <atomic>
 #include <chrono>
@@ -75,7 +79,7 @@ int main(int argc, char** argv) {
   xvert::dds::DdsConfig::Security security;
   bool udp_only = false, blind = false;
   int domain = 0;
-  double duration_s = 120.0;
+  double duration_s = 120.0, read_commands_after_s = -1.0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : std::string(); };
@@ -88,6 +92,7 @@ int main(int argc, char** argv) {
     else if (a == "--udp-only") udp_only = true;
     else if (a == "--write") write = next();
     else if (a == "--blind") blind = true;
+    else if (a == "--read-commands-after") read_commands_after_s = std::stod(next());
     else if (a == "--security-dir") security.directory = next();
     else if (a == "--role") security.role = next();
     else return Usage(("unknown option " + a).c_str());
@@ -161,7 +166,33 @@ int main(int argc, char** argv) {
     const auto until = start + std::chrono::duration<double>(duration_s);
     xvert::msg::SensorFrame f;
     f.run_id(4242);
+    // At rest in hover attitude (nose up): a frame the FC accepts.
+    f.acc_mps2({-9.81f, 0.0f, 0.0f});
+    f.q_ref({0.70710678f, 0.0f, 0.70710678f, 0.0f});
+    f.sonar_m(0.1f);
+    // The late command reader: best effort (it matches the real-time
+    // server's writer), deep enough for every command of the run.
+    fdds::DataReader* late = nullptr;
+    std::chrono::steady_clock::time_point read_at{};
+    bool have_read_at = false;
+    fdds::DataReaderQos lq = rq;
+    lq.history().depth = 5000;
+    lq.resource_limits().max_samples = 5000;
+    lq.resource_limits().max_samples_per_instance = 5000;
     for (std::uint32_t seq = 0; !g_stop.load() && std::chrono::steady_clock::now() < until; ++seq) {
+      if (read_commands_after_s >= 0.0 && !late) {
+        fdds::PublicationMatchedStatus m;
+        if (!have_read_at && fw->get_publication_matched_status(m) == ReturnCode_t::RETCODE_OK && m.current_count > 0) {
+          have_read_at = true;
+          read_at = std::chrono::steady_clock::now() +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(read_commands_after_s));
+        }
+        if (have_read_at && std::chrono::steady_clock::now() >= read_at) {
+          late = sub->create_datareader(commands, lq);
+          if (!late) return Usage("cannot create the command reader");
+        }
+      }
       f.seq(seq);
       f.sim_time_s(seq * 0.005);
       f.send_mono_ns(static_cast<std::uint64_t>(
@@ -171,6 +202,19 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_until(start + std::chrono::microseconds(5000) * (seq + 1));
     }
     std::printf("frames 0 written %llu\n", static_cast<unsigned long long>(written));
+    if (read_commands_after_s >= 0.0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last commands' way back
+      std::uint64_t got = 0;
+      long long first = -1;
+      xvert::msg::ActuatorCommand c;
+      fdds::SampleInfo ci;
+      while (late && late->take_next_sample(&c, &ci) == ReturnCode_t::RETCODE_OK) {
+        if (!ci.valid_data || c.run_id() != 4242) continue;
+        ++got;
+        if (first < 0 || static_cast<long long>(c.frame_seq()) < first) first = static_cast<long long>(c.frame_seq());
+      }
+      std::printf("commands %llu first for frame %lld\n", static_cast<unsigned long long>(got), first);
+    }
     p->delete_contained_entities();
     factory->delete_participant(p);
     return 0;

@@ -116,6 +116,7 @@ struct ServerResult {
   std::uint64_t log_lines_dropped = 0;  // log lines lost to a full queue
   std::uint64_t failsafe_commands = 0;
   std::uint64_t commands_published = 0;
+  std::uint64_t unpaired_runs = 0;    // runs whose first command went before the command writer paired with the simulator
   std::uint64_t send_failed = 0;
   std::uint64_t runs = 0;             // simulator runs seen (run_id changes)
   std::uint64_t log_rows = 0;

@@ -245,6 +245,7 @@ class UntypedWriter {
   bool Write(const void* sample) noexcept;
   int matched() const noexcept;
   bool WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept;
+  bool WaitForReaderOf(const std::array<std::uint8_t, 16>& guid, std::chrono::milliseconds timeout) const noexcept;
 
  private:
   WriterImplPtr impl_;
@@ -268,6 +269,7 @@ class UntypedReader {
  public:
   explicit UntypedReader(ReaderImplPtr impl) noexcept : impl_(std::move(impl)) {}
   bool Take(void* sample, SampleMeta* meta = nullptr) noexcept;
+  bool TakeWithWriter(void* sample, std::array<std::uint8_t, 16>* writer_guid) noexcept;
   bool WaitTake(void* sample, std::chrono::nanoseconds timeout, SampleMeta* meta = nullptr) noexcept;
   void Wake() noexcept;
   void OnData(std::function<void()> f) noexcept;
@@ -294,6 +296,13 @@ class Writer {
   int matched() const noexcept { return w_.matched(); }
   // True as soon as at least n readers are matched; false after timeout.
   bool WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept { return w_.WaitForMatch(n, timeout); }
+  // True as soon as a reader of the participant that `guid` belongs to
+  // (an endpoint's GUID, e.g. SampleMeta::writer_guid: its 12-byte prefix)
+  // is matched; false after timeout. Matched is this writer's side: it
+  // sends to that reader from now on.
+  bool WaitForReaderOf(const std::array<std::uint8_t, 16>& guid, std::chrono::milliseconds timeout) const noexcept {
+    return w_.WaitForReaderOf(guid, timeout);
+  }
 
  private:
   friend class Participant;
@@ -308,6 +317,11 @@ class Reader {
   // Takes the oldest unread valid sample into *out; false at once if there
   // is none. Never blocks.
   bool Take(T* out, SampleMeta* meta = nullptr) noexcept { return r_.Take(out, meta); }
+  // As Take, with only the writer's GUID (SampleMeta::writer_guid): no
+  // clock is read.
+  bool TakeWithWriter(T* out, std::array<std::uint8_t, 16>* writer_guid) noexcept {
+    return r_.TakeWithWriter(out, writer_guid);
+  }
   // As Take, but waits up to timeout for a sample (a WaitSet on
   // DATA_AVAILABLE; it sleeps, it does not poll). False on timeout, or when
   // Wake() was called: one Wake() ends the current wait, or else the next
