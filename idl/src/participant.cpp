@@ -153,6 +153,20 @@ bool ParsePeer(const std::string& text, frtps::Locator_t* loc, std::string* erro
   return true;
 }
 
+constexpr std::uint32_t kUdpReceiveBufferBytes = 4u << 20;
+
+// min(net.core.rmem_max, kUdpReceiveBufferBytes); 0 (the socket's default)
+// when the ceiling cannot be read or is below 208 KiB.
+std::uint32_t UdpReceiveBufferBytes() {
+  std::FILE* f = std::fopen("/proc/sys/net/core/rmem_max", "r");
+  if (!f) return 0;
+  unsigned long max = 0;
+  const bool ok = std::fscanf(f, "%lu", &max) == 1;
+  std::fclose(f);
+  if (!ok || max < 212992) return 0;
+  return static_cast<std::uint32_t>(std::min<unsigned long>(max, kUdpReceiveBufferBytes));
+}
+
 // Transports come from DdsConfig, whatever the participant profile says:
 // the netns tests switch them per process.
 bool ConfigureTransports(const DdsConfig& c, fdds::DomainParticipantQos* q, std::string* error) {
@@ -164,6 +178,15 @@ bool ConfigureTransports(const DdsConfig& c, fdds::DomainParticipantQos* q, std:
   // A full socket buffer drops the datagram instead of blocking the writing
   // thread: right for best-effort streams; reliable ones repeat it.
   udp->non_blocking_send = true;
+  // The receive buffer at the host's ceiling (net.core.rmem_max), up to
+  // kUdpReceiveBufferBytes, rather than rmem_default (208 KiB): when a
+  // rig's processes start at once, their discovery and DDS Security
+  // handshake messages (certificates, a few KiB each) come in bursts that
+  // overflowed default buffers (the kernel's UDP RcvbufErrors: up to 73
+  // datagrams at the start of three rigs and two monitors; none with
+  // this). A lost message is repeated only after a period (a handshake's
+  // every 500 ms, an announcement's every few seconds): a slower start.
+  udp->receiveBufferSize = UdpReceiveBufferBytes();
   t.user_transports.push_back(udp);
 
   auto& peers = q->wire_protocol().builtin.initialPeersList;
@@ -421,6 +444,10 @@ class MatchCount {
     std::unique_lock<std::mutex> lock(mutex_);
     return cv_.wait_for(lock, timeout, [&] { return count_ >= n; });
   }
+  std::vector<Guid> Peers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return peers_;
+  }
   // An endpoint of the participant of `guid` (its 12-byte prefix) matched.
   bool WaitForParticipant(const Guid& guid, std::chrono::milliseconds timeout) const {
     auto same = [&guid](const Guid& g) { return std::equal(g.begin(), g.begin() + 12, guid.begin()); };
@@ -501,6 +528,18 @@ int UntypedWriter::matched() const noexcept { return impl_->matched.Get(); }
 
 bool UntypedWriter::WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept {
   return impl_->matched.WaitFor(n, timeout);
+}
+
+std::vector<std::string> UntypedWriter::MatchedParticipants() const {
+  std::vector<std::string> out;
+  for (const auto& g : impl_->matched.Peers()) {
+    frtps::GuidPrefix_t prefix;
+    std::copy_n(g.begin(), 12, prefix.value);
+    out.push_back(DiscoveryListener::Hex(prefix));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 bool UntypedWriter::WaitForReaderOf(const std::array<std::uint8_t, 16>& guid,
