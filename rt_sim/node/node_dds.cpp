@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -35,6 +36,30 @@ bool WaitForServer(const dds::Participant& p, std::chrono::steady_clock::time_po
     if (std::chrono::steady_clock::now() >= until) return false;
     std::this_thread::sleep_for(milliseconds(10));
   }
+}
+
+// "60", "2.5": a duration in seconds as the user gave it.
+std::string Seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", s);
+  return b;
+}
+
+// Who reads frames, for the error when too few matched: each participant
+// discovered with a frame reader in this partition, matched with our
+// writer or not, e.g. "matched: xvert_hil_monitor 01.., xvert_hil_server
+// 01..; discovered, not matched: none". (With DDS Security a participant is
+// discovered once it has authenticated; one that never did is in neither.)
+std::string FrameReaders(const dds::Participant& p, const dds::Writer<msg::SensorFrame>& frames) {
+  const std::vector<std::string> matched = frames.MatchedParticipants();
+  std::string yes, no;
+  for (const dds::DiscoveredParticipant& d : p.Discovered()) {
+    if (std::find(d.reads.begin(), d.reads.end(), msg::topic::kSensorFrame) == d.reads.end()) continue;
+    std::string& to = std::binary_search(matched.begin(), matched.end(), d.guid_prefix) ? yes : no;
+    to += (to.empty() ? "" : ", ") + d.name + " " + d.guid_prefix;
+  }
+  return "matched: " + (yes.empty() ? std::string("none") : yes) +
+         "; discovered, not matched: " + (no.empty() ? std::string("none") : no);
 }
 
 }  // namespace
@@ -107,7 +132,7 @@ bool NodeDds::WaitForPeers(const NodeOptions& o, std::string* error) {
   const auto until = std::chrono::steady_clock::now() + timeout;
   if (!frames_->WaitForMatch(o.wait_for_readers + (o.responder ? 1 : 0), timeout)) {
     *error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
-             std::to_string(o.wait_timeout_s) + " s";
+             Seconds(o.wait_timeout_s) + " s (" + FrameReaders(*participant_, *frames_) + ")";
     return false;
   }
   // HITL and lockstep through a server: one of them must be the server's,
@@ -116,7 +141,7 @@ bool NodeDds::WaitForPeers(const NodeOptions& o, std::string* error) {
   if (!WaitForServer(*participant_, until)) {
     *error = "DDS: " + std::to_string(o.wait_for_readers) + " frame readers matched, but no " +
              std::string(dds::role::kServer) + " reading frames and writing commands in partition '" +
-             o.dds.partition + "' within " + std::to_string(o.wait_timeout_s) + " s";
+             o.dds.partition + "' within " + Seconds(o.wait_timeout_s) + " s";
     return false;
   }
   // Seen in discovery is not yet matched: with DDS Security the command
@@ -126,7 +151,7 @@ bool NodeDds::WaitForPeers(const NodeOptions& o, std::string* error) {
   const auto left = std::chrono::duration_cast<milliseconds>(until - std::chrono::steady_clock::now());
   if (!commands_->WaitForMatch(1, std::max(left, milliseconds(0)))) {
     *error = "DDS: the " + std::string(dds::role::kServer) + " is there, but its command writer did not match " +
-             "rt_sim's command reader within " + std::to_string(o.wait_timeout_s) + " s";
+             "rt_sim's command reader within " + Seconds(o.wait_timeout_s) + " s";
     return false;
   }
   // Our reader matches once it has the writer's crypto tokens, the

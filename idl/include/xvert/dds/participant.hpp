@@ -246,6 +246,7 @@ class UntypedWriter {
   int matched() const noexcept;
   bool WaitForMatch(int n, std::chrono::milliseconds timeout) const noexcept;
   bool WaitForReaderOf(const std::array<std::uint8_t, 16>& guid, std::chrono::milliseconds timeout) const noexcept;
+  std::vector<std::string> MatchedParticipants() const;
 
  private:
   WriterImplPtr impl_;
@@ -303,6 +304,10 @@ class Writer {
   bool WaitForReaderOf(const std::array<std::uint8_t, 16>& guid, std::chrono::milliseconds timeout) const noexcept {
     return w_.WaitForReaderOf(guid, timeout);
   }
+  // The GUID prefixes (as DiscoveredParticipant::guid_prefix) of the
+  // participants whose readers are matched, sorted: who is missing when a
+  // wait for readers times out. Not real-time safe.
+  std::vector<std::string> MatchedParticipants() const { return w_.MatchedParticipants(); }
 
  private:
   friend class Participant;
