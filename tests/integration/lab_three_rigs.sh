@@ -47,6 +47,7 @@ TAG="lab$$"
 DOMAIN=$((200 + $$ % 30))  # a domain of the test's own: no other rig on it
 BASE=$((45100 + 10 * ($$ % 200)))
 NAMES=(bench_a bench_b bench_c)
+STAGGER_S=${XVERT_LAB_STAGGER_S:-1}
 SECONDS_OF=(4 5 6)
 PIDS=()
 NS=""
@@ -98,6 +99,7 @@ PIDS+=($MON_PID)
 "${RUN[@]}" "$BUILD/hil_server/xvert_hil_monitor" --all "${DDS_FLAGS[@]}" >"$OUT/page.txt" 2>"$OUT/page.err" &
 PAGE_PID=$!
 PIDS+=($PAGE_PID)
+sleep "$STAGGER_S"
 
 SIM_PIDS=()
 SERVER_PIDS=()
@@ -112,9 +114,9 @@ for i in 0 1 2; do
     --report-json "$OUT/server_$i.json" --quiet >"$OUT/server_$i.txt" 2>"$OUT/server_$i.err" &
   SERVER_PIDS+=($!)
   PIDS+=($!)
+  sleep "$STAGGER_S"
 done
 fail=0
-sleep 0.5
 if [ "$MODE" = discovery_server ]; then
   # Without the server nothing is discovered: the monitors find no rig.
   sleep 3
@@ -138,6 +140,7 @@ for i in 0 1 2; do
     >"$OUT/rt_sim_$i.txt" 2>&1 &
   SIM_PIDS+=($!)
   PIDS+=($!)
+  sleep "$STAGGER_S"
 done
 
 for i in 0 1 2; do
