@@ -32,8 +32,8 @@
 #include <chrono>
 #include <cstdint>
 
-#include "xvert/dds/participant.hpp"
 #include "log_lines.hpp"
+#include "xvert/dds/participant.hpp"
 #include "xvert/hil/link_monitor.hpp"
 #include "xvert_msgs.h"
 

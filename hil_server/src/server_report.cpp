@@ -62,8 +62,7 @@ std::string FormatServerReport(const ServerOptions& o, const ServerResult& r) {
   }
   os << "; failsafe commands " << r.failsafe_commands << ", send failures " << r.send_failed;
   if (r.unpaired_runs) os << ", runs whose command writer never paired with the simulator " << r.unpaired_runs;
-  os
-     << ", frames with sensors clamped to the wire ranges " << r.sensors_clamped << "\n";
+  os << ", frames with sensors clamped to the wire ranges " << r.sensors_clamped << "\n";
   if (r.transport == FcTransport::kCan) os << FormatCanLinkStats(r.can);
   if (!o.candump_log_path.empty())
     os << "  candump log: " << o.candump_log_path << " (" << r.can.log_lines << " frames, " << r.can.log_dropped
@@ -118,7 +117,8 @@ std::string ServerReportJson(const ServerOptions& o, const ServerResult& r) {
   for (size_t i = 1; i < r.decode_errors.size(); ++i)
     os << (i > 1 ? ", " : "") << "\"" << ReasonKey(static_cast<link::DecodeError>(i)) << "\": " << r.decode_errors[i];
   os << "},\n  \"failsafe_commands\": " << r.failsafe_commands << ",\n  \"commands_published\": "
-     << r.commands_published << ",\n  \"unpaired_runs\": " << r.unpaired_runs << ",\n  \"send_failed\": " << r.send_failed << ",\n  \"jitter_ns\": " << r.jitter_ns
+     << r.commands_published << ",\n  \"unpaired_runs\": " << r.unpaired_runs << ",\n  \"send_failed\": "
+     << r.send_failed << ",\n  \"jitter_ns\": " << r.jitter_ns
      << ",\n  \"dds_hop_out\": " << LatencyJson(r.dds_hop_out) << ",\n  \"rtt\": " << LatencyJson(r.rtt)
      << ",\n  \"fc_time\": " << LatencyJson(r.fc_time) << ",\n  \"network\": " << LatencyJson(r.network)
      << ",\n  \"server_downlink\": " << LatencyJson(r.server_downlink)

@@ -571,30 +571,28 @@ void FillMeta(const fdds::SampleInfo& info, SampleMeta* meta) {
   meta->reception_mono_ns = mono_ns - age;
 }
 
+// Skips samples without data (instance state changes): the callers want
+// valid samples only.
+bool TakeValid(fdds::DataReader* reader, void* sample, fdds::SampleInfo* info) {
+  while (reader->take_next_sample(sample, info) == ReturnCode_t::RETCODE_OK)
+    if (info->valid_data) return true;
+  return false;
+}
+
 }  // namespace
 
 bool UntypedReader::Take(void* sample, SampleMeta* meta) noexcept {
   fdds::SampleInfo info;
-  // Skip samples without data (instance state changes): the caller wants
-  // valid samples only.
-  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) {
-      if (meta) FillMeta(info, meta);
-      return true;
-    }
-  }
-  return false;
+  if (!TakeValid(impl_->reader, sample, &info)) return false;
+  if (meta) FillMeta(info, meta);
+  return true;
 }
 
 bool UntypedReader::TakeWithWriter(void* sample, std::array<std::uint8_t, 16>* writer_guid) noexcept {
   fdds::SampleInfo info;
-  while (impl_->reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) {
-      for (std::size_t i = 0; i < writer_guid->size(); ++i) (*writer_guid)[i] = info.publication_handle.value[i];
-      return true;
-    }
-  }
-  return false;
+  if (!TakeValid(impl_->reader, sample, &info)) return false;
+  for (std::size_t i = 0; i < writer_guid->size(); ++i) (*writer_guid)[i] = info.publication_handle.value[i];
+  return true;
 }
 
 bool UntypedReader::WaitTake(void* sample, std::chrono::nanoseconds timeout, SampleMeta* meta) noexcept {

@@ -18,11 +18,12 @@
 //
 // With --write frames it is a stranger simulator instead: it publishes
 // sensor frames of its own at 200 Hz (run id 4242; a vehicle at rest in
-// hover attitude, which an FC answers), for a server to answer or not; it prints "frames 0 written N". With --read-commands-after S as
-// well, it makes a command reader S seconds after its frame writer has
-// matched a reader (a simulator whose reader comes late) and prints
-// "commands N first for frame F" (F: the lowest frame seq of run 4242
-// among the commands it got; -1 with none).
+// hover attitude, which an FC answers), for a server to answer or not; it
+// prints "frames 0 written N". With --read-commands-after S as well, it
+// makes a command reader S seconds after its frame writer has matched a
+// reader (a simulator whose reader comes late) and prints "commands N
+// first for frame F" (F: the lowest frame seq of run 4242 among the
+// commands it got; -1 with none).
 //
 // Credentials (DDS Security, hil_server/README.md): none by default, a
 // participant that cannot authenticate. With --security-dir DIR --role R it
@@ -32,8 +33,8 @@
 // exits 3.
 //
 //   xvert_test_intruder --partition P [--values roll|nan|range] [--name N]
-//       [--write commands|frames [--read-commands-after S]] [--blind] [--security-dir DIR --role R]
-//       [--udp-only] [--peer IP] [--domain D] [--duration S]
+//       [--write commands|frames [--read-commands-after S]] [--blind]
+//       [--security-dir DIR --role R] [--udp-only] [--peer IP] [--domain D] [--duration S]
 #include <atomic>
 #include <chrono>
 #include <cmath>
