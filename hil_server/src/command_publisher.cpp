@@ -5,9 +5,8 @@
 namespace xvert::hil {
 
 void CommandPublisher::PairWith(std::uint32_t run_id) {
-  have_paired_ = true;
   paired_run_ = run_id;
-  if (!have_frames_ || frames_run_ != run_id) return;  // no frame of it seen: nobody to wait for
+  if (frames_run_ != run_id) return;  // no frame of it seen: nobody to wait for
   const std::int64_t t0 = rt::MonotonicNs();
   if (!writer_.WaitForReaderOf(frames_writer_, kPairWait)) {
     ++unpaired_runs_;
@@ -24,7 +23,7 @@ void CommandPublisher::PairWith(std::uint32_t run_id) {
 
 void CommandPublisher::Publish(std::uint32_t run_id, std::uint32_t seq, msg::CommandSource src, float delta_right_rad,
                                float delta_left_rad, float tau_right, float tau_left) {
-  if (!have_paired_ || run_id != paired_run_) PairWith(run_id);
+  if (paired_run_ != run_id) PairWith(run_id);
   const float dr = delta_right_rad, dl = delta_left_rad, tr = tau_right, tl = tau_left;
   command_.run_id(run_id);
   command_.frame_seq(seq);

@@ -31,6 +31,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 
 #include "log_lines.hpp"
 #include "xvert/dds/participant.hpp"
@@ -51,8 +52,7 @@ class CommandPublisher {
                    const std::array<std::uint8_t, 16>& writer) {
     frame_mono_[seq % LinkMonitor::kWindow] = frame_mono_ns;
     frame_mono_seq_[seq % LinkMonitor::kWindow] = seq;
-    if (!have_frames_ || run_id != frames_run_) {
-      have_frames_ = true;
+    if (frames_run_ != run_id) {
       frames_run_ = run_id;
       frames_writer_ = writer;
     }
@@ -68,8 +68,7 @@ class CommandPublisher {
 
   dds::Writer<msg::ActuatorCommand>& writer_;
   LogLines& lines_;
-  bool have_frames_ = false, have_paired_ = false;
-  std::uint32_t frames_run_ = 0, paired_run_ = 0;
+  std::optional<std::uint32_t> frames_run_, paired_run_;  // the runs of the last frame sent, the last pairing
   std::array<std::uint8_t, 16> frames_writer_{};
   std::uint64_t unpaired_runs_ = 0;
   msg::ActuatorCommand command_;

@@ -10,9 +10,9 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -361,6 +361,9 @@ TEST(WaitForReaderOf, WaitsForAReaderOfThatParticipantOnly) {
   ASSERT_TRUE(mine) << err;
   EXPECT_TRUE(commands->WaitForReaderOf(writer, kMatchTimeout));
   EXPECT_EQ(commands->matched(), 2);
+  std::vector<std::string> both = {monitor->GuidPrefix(), sim->GuidPrefix()};
+  std::sort(both.begin(), both.end());
+  EXPECT_EQ(commands->MatchedParticipants(), both);
 
   // Gone again: the writer says so.
   mine.reset();

@@ -22,7 +22,10 @@
 # it (the monitors a super client, which learns of every endpoint). The
 # monitors and the rigs' servers start 3 s before the Discovery Server:
 # until it runs, the monitors must find no rig (nothing is discovered
-# without it); the simulators start after it.
+# without it); the simulators start after it. In both modes the monitors,
+# each server and each simulator start 1 s apart (XVERT_LAB_STAGGER_S):
+# eight secure participants started within 0.6 s left a pair that never
+# authenticated in 8 of 41 runs (Fast DDS 2.9; hil_server/README.md).
 #
 # Asserts, per rig, from the monitor's last JSON line for that rig's
 # partition: the rig's name as announced in its discovery data; the
