@@ -52,6 +52,7 @@ struct Args {
   bool no_security = false;
   std::string security_dir;
   double wait_timeout_s = -1.0;
+  double rejoin_after_s = -1.0;
   bool soak = false;
   double summary_every_s = 0.0, truth_max_mb = 0.0, linger_s = -1.0;
   int truth_keep = 4;
@@ -107,6 +108,11 @@ void DeclareRun(CLI::App& app, Args* a) {
                  "how long --wait-readers waits [s] (default 10; 60 with DDS Security: every match waits for an "
                  "authentication handshake, seconds on a loaded host)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--rejoin-after", a->rejoin_after_s,
+                 "when fewer than --wait-readers frame readers have matched after this long [s], join the domain "
+                 "again as a new participant, until --wait-timeout (default 15 with DDS Security, never without: a "
+                 "pair that has not authenticated by then may never; 0: never)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--lockstep-timeout-ms", a->lockstep_timeout_ms, "override the rig's lockstep timeout");
 }
 
@@ -262,6 +268,7 @@ bool Dds(const Args& a, const xvert::rig::RigParams& rig, node::NodeOptions* o) 
   }
   o->dds.participant_name = std::string(xvert::dds::role::kSimulator);
   o->wait_timeout_s = a.wait_timeout_s > 0.0 ? a.wait_timeout_s : (o->dds.security.enabled ? 60.0 : 10.0);
+  o->rejoin_after_s = a.rejoin_after_s >= 0.0 ? a.rejoin_after_s : (o->dds.security.enabled ? 15.0 : 0.0);
   // With DDS Security a reader a few frames behind lost the last of them
   // when rt_sim deleted its participant at once (up to 18 of 1000 here, on
   // a loaded host; none without security): stay 0.3 s.

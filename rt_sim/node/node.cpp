@@ -64,8 +64,10 @@ NodeResult RunNode(const NodeOptions& o, const std::atomic<bool>* stop) {
   NodeDds dds;
   Responder responder;
   if (!dds.Open(o, &responder, &res.error)) return res;
+  const bool peers = dds.WaitForPeers(o, &responder, &res.error);
+  res.dds_rejoins = dds.rejoins();
   res.dds_priority_granted = dds.fifo_granted();
-  if (!dds.WaitForPeers(o, &res.error)) return res;
+  if (!peers) return res;
   TruthRecorder truth;
   const bool reserve_truth = o.keep_truth && !loop->simulator().repeats();
   if (!truth.Open(o, reserve_truth ? static_cast<size_t>(loop->total_steps()) : 0, &res.error)) return res;

@@ -36,6 +36,7 @@ struct NodeOptions {
   dds::DdsConfig dds;
   int wait_for_readers = 0;         // frame readers to wait for before the first step
   double wait_timeout_s = 10.0;
+  double rejoin_after_s = 0.0;      // too few readers this long: a new participant (0: never)
   bool responder = false;
   ctrl::FlightControllerParams responder_fc;
   int publisher_cpu = -1;           // pin the DDS threads (-1: leave to the scheduler)
@@ -70,6 +71,7 @@ struct NodeResult {
   bool ok = false;
   std::string error;                // one line when !ok
   bool dds_priority_granted = false;  // the DDS threads run SCHED_FIFO at dds_priority
+  int dds_rejoins = 0;              // participants made again while waiting for readers
   LoopStatsPod stats;               // cumulative, at the end
   rt::RealtimeGrant grant;
   int cpu_dma_latency_us = -1;      // the PM QoS request in force (-1: none)

@@ -126,15 +126,50 @@ bool NodeDds::OpenResponder(const NodeOptions& o, dds::Qos stream_qos, Responder
   return true;
 }
 
-bool NodeDds::WaitForPeers(const NodeOptions& o, std::string* error) {
-  if (o.wait_for_readers <= 0) return true;
-  const auto timeout = milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0));
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  if (!frames_->WaitForMatch(o.wait_for_readers + (o.responder ? 1 : 0), timeout)) {
-    *error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
-             Seconds(o.wait_timeout_s) + " s (" + FrameReaders(*participant_, *frames_) + ")";
-    return false;
+void NodeDds::Close() {
+  responder_commands_.reset();
+  responder_frames_.reset();
+  commands_.reset();
+  stats_.reset();
+  states_.reset();
+  frames_.reset();
+  participant_.reset();
+}
+
+bool NodeDds::WaitForReaders(const NodeOptions& o, Responder* responder,
+                             std::chrono::steady_clock::time_point until, std::string* error) {
+  const int want = o.wait_for_readers + (o.responder ? 1 : 0);
+  const milliseconds rejoin_after(static_cast<std::int64_t>(o.rejoin_after_s * 1000.0));
+  for (;;) {
+    const auto left = std::chrono::duration_cast<milliseconds>(until - std::chrono::steady_clock::now());
+    const bool last = o.rejoin_after_s <= 0.0 || left <= rejoin_after;
+    if (frames_->WaitForMatch(want, std::max(last ? left : rejoin_after, milliseconds(0)))) return true;
+    if (last) {
+      *error = "DDS: fewer than " + std::to_string(o.wait_for_readers) + " frame readers matched within " +
+               Seconds(o.wait_timeout_s) + " s (" + FrameReaders(*participant_, *frames_) + ")" +
+               (rejoins_ > 0 ? ", after joining the domain " + std::to_string(rejoins_ + 1) + " times" : "");
+      return false;
+    }
+    // A pair of secure participants that has not authenticated by now
+    // stays so (seen with Fast DDS 2.9 when many start at once; the cause
+    // inside it is not found: hil_server/README.md). A new participant, a
+    // new GUID, starts every handshake afresh; nothing has been written
+    // yet, so the run loses nothing.
+    std::fprintf(stderr,
+                 "xvert_rt_sim: fewer than %d frame readers matched after %s s (%s): joining the domain again "
+                 "as a new participant\n",
+                 o.wait_for_readers, Seconds(o.rejoin_after_s).c_str(), FrameReaders(*participant_, *frames_).c_str());
+    ++rejoins_;
+    Close();
+    if (!Open(o, responder, error)) return false;
   }
+}
+
+bool NodeDds::WaitForPeers(const NodeOptions& o, Responder* responder, std::string* error) {
+  if (o.wait_for_readers <= 0) return true;
+  const auto until =
+      std::chrono::steady_clock::now() + milliseconds(static_cast<std::int64_t>(o.wait_timeout_s * 1000.0));
+  if (!WaitForReaders(o, responder, until, error)) return false;
   // HITL and lockstep through a server: one of them must be the server's,
   // with its command writer, or the first frames go unanswered.
   if (o.loop.mode == Mode::kSil || o.responder) return true;

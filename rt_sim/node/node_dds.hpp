@@ -11,13 +11,18 @@
 //                 succeeds.
 //   WaitForPeers  NodeOptions::wait_for_readers frame readers and, in HITL
 //                 and lockstep through a server, the server's command
-//                 writer matched with the node's reader.
+//                 writer matched with the node's reader. When too few
+//                 readers have matched after NodeOptions::rejoin_after_s,
+//                 the participant and its endpoints are made again (a new
+//                 GUID, so every authentication handshake starts afresh),
+//                 until wait_timeout_s; rejoins() counts it.
 //
 // Frames and commands are reliable in lockstep, which needs every one
 // (dds::Qos::kLockstep), else periodic; the ground truth is periodic and
 // the loop statistics reliable (dds::Qos::kStats).
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -34,7 +39,8 @@ class NodeDds {
   // False with *error set (one line). `responder` is configured with
   // o.responder_fc when o.responder is set.
   bool Open(const NodeOptions& o, Responder* responder, std::string* error);
-  bool WaitForPeers(const NodeOptions& o, std::string* error);
+  bool WaitForPeers(const NodeOptions& o, Responder* responder, std::string* error);
+  int rejoins() const { return rejoins_; }
 
   // The DDS threads run SCHED_FIFO at o.dds_priority.
   bool fifo_granted() const { return fifo_granted_; }
@@ -50,11 +56,15 @@ class NodeDds {
 
  private:
   bool OpenResponder(const NodeOptions& o, dds::Qos stream_qos, Responder* responder, std::string* error);
+  bool WaitForReaders(const NodeOptions& o, Responder* responder, std::chrono::steady_clock::time_point until,
+                      std::string* error);
+  void Close();  // the endpoints, then the participant
 
   // Declared first: held until the endpoints and the participant are gone
   // when Open fails, released at once when it succeeds.
   std::unique_ptr<rt::ScopedFifo> fifo_;
   bool fifo_granted_ = false;
+  int rejoins_ = 0;
   std::unique_ptr<dds::Participant> participant_;
   std::unique_ptr<dds::Writer<msg::SensorFrame>> frames_;
   std::unique_ptr<dds::Writer<msg::VehicleState>> states_;

@@ -42,6 +42,7 @@ void HeaderText(std::ostream& os, const NodeOptions& o, const NodeResult& r) {
      << ", cpu_dma_latency "
      << (r.cpu_dma_latency_us >= 0 ? std::to_string(r.cpu_dma_latency_us) + " us" : std::string("not held"));
   if (!r.grant.note.empty()) os << " (" << r.grant.note << ")";
+  if (r.dds_rejoins > 0) os << ", DDS participant made again " << r.dds_rejoins << "x (readers missing)";
   os << "\n";
   os << "  host " << r.metadata.hostname << ", kernel " << r.metadata.kernel_release << ", preemption "
      << r.metadata.preemption << ", governor " << r.metadata.cpu_governor << ", config " << o.config_hash << "\n";
@@ -148,6 +149,7 @@ void HeaderJson(std::ostream& os, const NodeOptions& o, const NodeResult& r) {
      << ",\n  \"realtime\": " << (s.realtime ? "true" : "false") << ",\n  \"priority\": " << s.priority
      << ",\n  \"cpu\": " << s.cpu << ",\n  \"dds_cpu\": " << o.publisher_cpu
      << ",\n  \"dds_priority\": " << (r.dds_priority_granted ? o.dds_priority : 0)
+     << ",\n  \"dds_rejoins\": " << r.dds_rejoins
      << ",\n  \"cpu_dma_latency_us\": " << r.cpu_dma_latency_us << ",\n  \"realtime_note\": " << rt::JsonQuote(r.grant.note)
      << ",\n  \"config_hash\": " << rt::JsonQuote(o.config_hash)
      << ",\n  \"metadata\": " << rt::ToJson(r.metadata) << ",\n  \"wakeup_latency\": " << rt::LatencyJson(s.wakeup_total)

@@ -26,6 +26,8 @@
 # each server and each simulator start 1 s apart (XVERT_LAB_STAGGER_S):
 # eight secure participants started within 0.6 s left a pair that never
 # authenticated in 8 of 41 runs (Fast DDS 2.9; hil_server/README.md).
+# rt_sim's rejoin (--rejoin-after) now mends the pairs it is part of; the
+# stagger stays for the others (a monitor and a server).
 #
 # Asserts, per rig, from the monitor's last JSON line for that rig's
 # partition: the rig's name as announced in its discovery data; the
@@ -206,7 +208,8 @@ for i, (name, s) in enumerate(zip(names, secs)):
     check(any(l["sources"]["fc"]["state"] == "alive" for l in flowing), f"{name}: no second with frames and the FC answering")
     rate = max((l["topics"][F]["rate_hz"] for l in flowing), default=0.0)
     rows.append(f"{name} ({part}): steps {loop['steps']}, frames {link['frames_sent']}, lost {link['lost']}, "
-                f"RTT p99 {link['rtt_total']['p99_us']:.1f} us, overruns {loop['overruns']}, peak frame rate {rate:.0f} Hz")
+                f"RTT p99 {link['rtt_total']['p99_us']:.1f} us, overruns {loop['overruns']}, peak frame rate {rate:.0f} Hz, "
+                f"rt_sim's participant made again {r['dds_rejoins']}x")
 check(len(set(run_ids)) == len(run_ids), f"run ids not distinct: {run_ids}")
 # The terminal page: its last table has one line per rig, name and steps.
 page = open(f"{out}/page.txt").read().split("xvert hil_monitor --all")
